@@ -1,0 +1,202 @@
+"""One instant of the inverse problem (section 4.3): the pieces both solvers share.
+
+* :func:`joint_acceleration`: eq. 33 with constraint stabilisation and null-space damping;
+* :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
+* :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
+* :func:`counting_condition`: the counting conditions (22)-(23) of a mode.
+
+Settings (``settings`` vector, see :class:`wag_gym.mechanics.inverse.SolverSettings`):
+``[baumgarte, null_damping, slip_v_eps, slip_a_eps, rank_tol, gap_tol]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from wag_gym.mechanics.assembly import constraint_rows, lcp_matrix
+from wag_gym.mechanics.contact import CF_BT, CF_GT, CF_JT, CF_VT, contact_kinematics
+from wag_gym.mechanics.linalg import (
+    gram,
+    matvec,
+    min_principal_minor,
+    rmatvec,
+    solve_small,
+    sym_eig_min_max,
+)
+from wag_gym.modes import NONE, ROLL, SLIDE
+
+__all__ = [
+    "joint_acceleration",
+    "slip_direction",
+    "condition_checks",
+    "counting_condition",
+    "S_BAUMGARTE",
+    "S_NULL_DAMPING",
+    "S_SLIP_V_EPS",
+    "S_SLIP_A_EPS",
+    "S_RANK_TOL",
+    "S_GAP_TOL",
+    "N_SETTINGS",
+]
+
+S_BAUMGARTE, S_NULL_DAMPING, S_SLIP_V_EPS, S_SLIP_A_EPS, S_RANK_TOL, S_GAP_TOL = 0, 1, 2, 3, 4, 5
+N_SETTINGS = 6
+
+
+@njit(cache=True, error_model="numpy")
+def counting_condition(codes, n_theta=4, object_dof=3, rolling_rows=2):
+    """Equation number of the first failed counting condition, (22) or (23), else 0."""
+    n_r = 0
+    n_s = 0
+    for k in range(codes.shape[0]):
+        if codes[k] == ROLL:
+            n_r += 1
+        elif codes[k] == SLIDE:
+            n_s += 1
+    if n_r + n_s > n_theta:
+        return 22
+    rows = rolling_rows * n_r + n_s
+    if rows < object_dof or rows > n_theta:
+        return 23
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
+    """Joint acceleration for the prescribed object motion (eq. 33, with eq. 20 as printed fixed).
+
+    Solves the acceleration-level constraint (eq. 20) of the mode's rows
+
+        J_A theta_dd = G_A^T q_dd + b + 2 lam v + lam^2 gap
+
+    with the minimum-norm solution ``J_A^+ (...)`` and damps the null-space motion of a redundant
+    mode: ``theta_dd -= k (I - J_A^+ J_A) theta_d``. Eq. 33 prints ``J''_A theta_dot``; by eq. 20
+    it is ``J'_A theta_dot`` (modeling notes). The Baumgarte terms (rate ``lam``) pull the rows'
+    relative velocity ``v`` and the normal gaps back to zero so that they do not drift; the
+    null-space damping stops a sliding finger when the object stops at a switch (modeling notes).
+
+    Args:
+        p: Packed task parameters.
+        codes: Mode codes per link.
+        q, qd, qdd: Object pose, velocity, acceleration.
+        theta, thetad: Joint angles and velocities.
+        C: Contact records to fill for the links in contact, shape (4, N_FIELDS).
+        settings: Solver settings vector.
+
+    Returns:
+        ``(theta_dd, ok)``; ``ok`` is False when ``J_A J_A^T`` is singular.
+    """
+    for k in range(4):
+        if codes[k] != NONE:
+            contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+    GA, JA, bias, vel, gap = constraint_rows(codes, C)
+    lam = settings[S_BAUMGARTE]
+    rhs = rmatvec(GA, qdd)
+    for i in range(rhs.shape[0]):
+        rhs[i] += bias[i] + 2.0 * lam * vel[i] + lam * lam * gap[i]
+    JJt = gram(JA)
+    y, ok = solve_small(JJt, rhs)
+    thdd = rmatvec(JA, y)
+    kn = settings[S_NULL_DAMPING]
+    if kn != 0.0:
+        z, ok2 = solve_small(JJt, matvec(JA, thetad))
+        proj = rmatvec(JA, z)
+        for j in range(4):
+            thdd[j] -= kn * (thetad[j] - proj[j])
+        ok = ok and ok2
+    return thdd, ok
+
+
+@njit(cache=True, error_model="numpy")
+def slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, previous, settings):
+    """Sliding direction ``sign(v_T)`` of link ``k`` for eq. 10, defined also at rest.
+
+    Rule (modeling notes): ``sign(v_T)`` when ``|v_T| >= slip_v_eps``; otherwise the previous
+    instant's direction (so a contact slowing to rest at a switch keeps its direction); with no
+    previous direction (start of a segment or a new contact), the direction of the impending
+    slip: the sign of the relative tangential acceleration ``a_T = G_T^T q_dd - J_T theta_dd +
+    b_T`` when ``|a_T| >= slip_a_eps``, else the one-step look-ahead ``a_T`` under the next
+    instant's object acceleration ``q_dd_next`` with the mode's minimum-norm joint acceleration
+    (at rest ``a_T`` vanishes with ``q_dd``; the segment's quintic makes ``q_dd`` grow from 0).
+    ``+1`` when everything vanishes (no motion at all).
+
+    Args:
+        k: Link index.
+        C: Contact records (row ``k`` filled).
+        qdd, thdd: Object and joint accelerations at the instant.
+        qdd_next: Object acceleration at the next instant.
+        JA, GA: The mode's ``J_A``, ``G_A`` at the instant.
+        previous: Previous direction (+-1) or 0 for none.
+        settings: Solver settings vector.
+
+    Returns:
+        ``+1.0`` or ``-1.0``.
+    """
+    vT = C[k, CF_VT]
+    if abs(vT) >= settings[S_SLIP_V_EPS]:
+        return 1.0 if vT > 0.0 else -1.0
+    if previous != 0.0:
+        return previous
+    aT = C[k, CF_BT]
+    for r in range(3):
+        aT += C[k, CF_GT + r] * qdd[r]
+    for c in range(4):
+        aT -= C[k, CF_JT + c] * thdd[c]
+    if abs(aT) < settings[S_SLIP_A_EPS]:
+        y, _ = solve_small(gram(JA), rmatvec(GA, qdd_next))
+        th_next = rmatvec(JA, y)
+        aT = 0.0
+        for r in range(3):
+            aT += C[k, CF_GT + r] * qdd_next[r]
+        for c in range(4):
+            aT -= C[k, CF_JT + c] * th_next[c]
+    return -1.0 if aT < 0.0 else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def condition_checks(GA, JA, GAmu, JAmu, Ma, Mo_diag, settings):
+    """Rank conditions (24)-(27) and the P-matrix condition (28) at one instant.
+
+    A rank condition holds when the matrix's smallest singular value exceeds
+    ``rank_tol * max(1, largest)``; singular values come from the Gram matrices' eigenvalues.
+
+    Returns:
+        ``(code, sv, min_minor)``: the first failed equation number (0 if all hold), the smallest
+        singular values of ``(J_A, J_Amu, G_A, G_Amu)`` and the smallest scaled principal minor of
+        ``A`` (eq. 21).
+    """
+    sv = np.zeros(4)
+    tol = settings[S_RANK_TOL]
+    m = JA.shape[0]
+    code = 0
+    mats = (JA, JAmu, GA, GAmu)
+    eqs = (24, 25, 26, 27)
+    rolling_only = True  # then J_Amu = J_A and G_Amu = G_A
+    for r in range(JA.shape[0]):
+        for c in range(4):
+            if JAmu[r, c] != JA[r, c]:
+                rolling_only = False
+    for i in range(4):
+        X = mats[i]
+        if X.shape[0] > X.shape[1]:
+            sv[i] = 0.0
+            if code == 0:
+                code = eqs[i]
+            continue
+        if rolling_only and i % 2 == 1:
+            sv[i] = sv[i - 1]
+        else:
+            lo, hi = sym_eig_min_max(gram(X))
+            sv[i] = np.sqrt(max(lo, 0.0))
+            if sv[i] <= tol * max(1.0, np.sqrt(max(hi, 0.0))) and code == 0:
+                code = eqs[i]
+        if sv[i] <= tol * max(1.0, sv[i]) and code == 0:
+            code = eqs[i]
+    if m == 0:
+        return 28 if code == 0 else code, sv, -np.inf
+    A = lcp_matrix(GA, JA, GAmu, JAmu, Mo_diag, Ma)
+    minor = min_principal_minor(A)
+    if minor <= 1e-12 and code == 0:
+        code = 28
+    return code, sv, minor

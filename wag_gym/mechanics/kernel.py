@@ -1,0 +1,318 @@
+"""The compiled inner loop of the inverse problem over one segment (section 4.3).
+
+Python callers use :func:`wag_gym.mechanics.inverse.solve_segment`; this module only holds the
+numba kernel and the layout of what it returns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from wag_gym.mechanics.assembly import (
+    assemble,
+    constraint_rows,
+    friction_matrix,
+    row_layout,
+    sliding_substitution,
+)
+from wag_gym.mechanics.contact import (
+    CF_BETA,
+    CF_GAP,
+    CF_S,
+    CF_VN,
+    CF_VT,
+    N_FIELDS,
+    capsule_gap,
+    contact_kinematics,
+)
+from wag_gym.mechanics.forces import (
+    FORCE_FRICTION,
+    FORCE_OK,
+    FORCE_QP_INFEASIBLE,
+    FORCE_TENSILE,
+    solve_forces_closed_form,
+)
+from wag_gym.mechanics.hand import hand_dynamics
+from wag_gym.mechanics.instant import (
+    S_GAP_TOL,
+    S_SLIP_V_EPS,
+    condition_checks,
+    counting_condition,
+    joint_acceleration,
+    slip_direction,
+)
+from wag_gym.mechanics.linalg import gram, matvec, rmatvec, solve_small
+from wag_gym.modes import NONE, ROLL, SLIDE
+from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
+from wag_gym.trajectory import segment_state
+
+# Failure codes beyond the paper's equation numbers (22-28).
+FAIL_QP = 101  # "QP infeasible (eq. 32)"
+FAIL_TENSILE = 102  # "tensile normal force (eq. 6)"
+FAIL_FRICTION = 103  # "outside the friction pyramid (eq. 4)"
+FAIL_PAST_END = 104  # "contact past link end"
+FAIL_PENETRATION = 105  # "link penetrates object"
+FAIL_SEPARATION = 106  # "contact separates"
+FAIL_NONFINITE = 109  # "integration produced a non-finite value"
+FAIL_REFERENCE_EVENT = 110  # the reference engine does not handle contact events
+
+# Columns of the event table.
+EV_TIME, EV_LINK, EV_PENETRATION, EV_VN, EV_VT, EV_CHAR, EV_DTHETA, EV_CODE = range(8)
+N_EV = 8
+
+
+@njit(cache=True, error_model="numpy")
+def _object_terms(p):
+    Mo = np.array([p[P_MO], p[P_MO], p[P_IO]])
+    go = np.array([p[P_MO] * p[P_GX], p[P_MO] * p[P_GZ], 0.0])
+    return Mo, go
+
+
+@njit(cache=True, error_model="numpy")
+def _rk4_step(p, codes, q_a, q_b, t_a, t_b, t, h, theta, thetad, a1, C, settings):
+    """One classical RK4 step of (theta, theta_dot); ``a1`` is theta_dd at the step's start."""
+    hh = 0.5 * h
+    q2, qd2, qdd2 = segment_state(q_a, q_b, t_a, t_b, t + hh)
+    th2 = np.empty(4)
+    thd2 = np.empty(4)
+    for j in range(4):
+        th2[j] = theta[j] + hh * thetad[j]
+        thd2[j] = thetad[j] + hh * a1[j]
+    a2, ok2 = joint_acceleration(p, codes, q2, qd2, qdd2, th2, thd2, C, settings)
+    th3 = np.empty(4)
+    thd3 = np.empty(4)
+    for j in range(4):
+        th3[j] = theta[j] + hh * thd2[j]
+        thd3[j] = thetad[j] + hh * a2[j]
+    a3, ok3 = joint_acceleration(p, codes, q2, qd2, qdd2, th3, thd3, C, settings)
+    q4, qd4, qdd4 = segment_state(q_a, q_b, t_a, t_b, t + h)
+    th4 = np.empty(4)
+    thd4 = np.empty(4)
+    for j in range(4):
+        th4[j] = theta[j] + h * thd3[j]
+        thd4[j] = thetad[j] + h * a3[j]
+    a4, ok4 = joint_acceleration(p, codes, q4, qd4, qdd4, th4, thd4, C, settings)
+    theta_new = np.empty(4)
+    thetad_new = np.empty(4)
+    h6 = h / 6.0
+    for j in range(4):
+        theta_new[j] = theta[j] + h6 * (thetad[j] + 2.0 * thd2[j] + 2.0 * thd3[j] + thd4[j])
+        thetad_new[j] = thetad[j] + h6 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j])
+    return theta_new, thetad_new, ok2 and ok3 and ok4
+
+
+@njit(cache=True, error_model="numpy")
+def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, settings):
+    """Solve the inverse problem on one rest-to-rest segment; see ``inverse.solve_segment``.
+
+    Returns:
+        ``(n, T, Q, QD, QDD, TH, THD, THDD, TAU, FN, FT, VT, GAP, SPOS, BETA, SV, MINOR, MODES,
+        fail, events, n_events)``: ``n`` instants were computed (``n_steps + 1`` on success);
+        ``fail = [code, time, link, value]`` (code 0: feasible).
+    """
+    n_all = n_steps + 1
+    h = (t_b - t_a) / n_steps
+    T = np.zeros(n_all)
+    Q = np.zeros((n_all, 3))
+    QD = np.zeros((n_all, 3))
+    QDD = np.zeros((n_all, 3))
+    TH = np.zeros((n_all, 4))
+    THD = np.zeros((n_all, 4))
+    THDD = np.zeros((n_all, 4))
+    TAU = np.zeros((n_all, 4))
+    FN = np.zeros((n_all, 4))
+    FT = np.zeros((n_all, 4))
+    VT = np.zeros((n_all, 4))
+    GAP = np.zeros((n_all, 4))
+    SPOS = np.full((n_all, 4), np.nan)
+    BETA = np.full((n_all, 4), np.nan)
+    SV = np.zeros((n_all, 4))
+    MINOR = np.zeros(n_all)
+    MODES = np.zeros((n_all, 4), dtype=np.int64)
+    fail = np.zeros(4)
+    events = np.zeros((4, N_EV))
+    n_events = 0
+
+    codes = codes_in.copy()
+    theta = theta0.copy()
+    thetad = thetad0.copy()
+    slip = np.zeros(4)
+    C = np.zeros((4, N_FIELDS))
+    free_gap = np.full(4, np.nan)  # capsule distance of links not in contact, at the instant
+    Mo, go = _object_terms(p)
+    mu = p[P_MU]
+    gap_tol = settings[S_GAP_TOL]
+    code = counting_condition(codes)
+    if code != 0:
+        fail[0], fail[1], fail[2] = code, t_a, -1
+        return (
+            0,
+            T,
+            Q,
+            QD,
+            QDD,
+            TH,
+            THD,
+            THDD,
+            TAU,
+            FN,
+            FT,
+            VT,
+            GAP,
+            SPOS,
+            BETA,
+            SV,
+            MINOR,
+            MODES,
+            fail,
+            events,
+            n_events,
+        )
+    n = 0
+    for i in range(n_all):
+        t = t_a + i * h
+        q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
+        thdd, ok = joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings)
+        Ma, ga = hand_dynamics(p, theta, thetad)
+        # sliding directions (eq. 10) need J_A, G_A of the mode
+        GA, JA, _, _, _ = constraint_rows(codes, C)
+        qdd_next = segment_state(q_a, q_b, t_a, t_b, t + h)[2]
+        for k in range(4):
+            if codes[k] == SLIDE:
+                slip[k] = slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, slip[k], settings)
+        GAmu, JAmu = sliding_substitution(codes, C, slip, mu, GA, JA)
+        code, sv, minor = condition_checks(GA, JA, GAmu, JAmu, Ma, Mo, settings)
+        if not ok and code == 0:
+            code = 24
+        links, kinds, n_s, n_r = row_layout(codes)
+        B = friction_matrix(n_s, n_r, mu)
+        f, fstatus, frow = solve_forces_closed_form(GAmu, B, Mo * qdd - go, n_s, n_r)
+        tau = matvec(Ma, thdd) + ga + rmatvec(JAmu, f)
+
+        T[i] = t
+        Q[i] = q
+        QD[i] = qd
+        QDD[i] = qdd
+        TH[i] = theta
+        THD[i] = thetad
+        THDD[i] = thdd
+        TAU[i] = tau
+        SV[i] = sv
+        MINOR[i] = minor
+        MODES[i] = codes
+        fail_link = -1
+        value = 0.0
+        for r in range(links.shape[0]):
+            k = links[r]
+            if kinds[r] == 0:
+                FN[i, k] = f[r]
+                if codes[k] == SLIDE:
+                    FT[i, k] = -mu * slip[k] * f[r]
+            else:
+                FT[i, k] = f[r]
+        for k in range(4):
+            if codes[k] != NONE:
+                VT[i, k] = C[k, CF_VT]
+                GAP[i, k] = C[k, CF_GAP]
+                SPOS[i, k] = C[k, CF_S]
+                BETA[i, k] = C[k, CF_BETA]
+                if code == 0 and not 0.0 <= C[k, CF_S] <= p[P_LEN + k]:
+                    code, fail_link, value = FAIL_PAST_END, k, C[k, CF_S]
+                if code == 0 and C[k, CF_GAP] < -gap_tol:
+                    code, fail_link, value = FAIL_PENETRATION, k, C[k, CF_GAP]
+                if code == 0 and C[k, CF_GAP] > gap_tol:
+                    code, fail_link, value = FAIL_SEPARATION, k, C[k, CF_GAP]
+            else:
+                if np.isnan(free_gap[k]):
+                    contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+                    free_gap[k] = capsule_gap(p, q, theta, k, C[k])
+                GAP[i, k] = free_gap[k]
+        if code == 0 and fstatus != FORCE_OK:
+            if fstatus == FORCE_TENSILE:
+                code = FAIL_TENSILE
+            elif fstatus == FORCE_FRICTION:
+                code = FAIL_FRICTION
+            elif fstatus == FORCE_QP_INFEASIBLE:
+                code = FAIL_QP
+            else:
+                code = 27
+            if frow >= 0:
+                fail_link = links[frow] if frow < n_s else links[n_s + (frow - n_s) % n_r]
+        n = i + 1
+        if code != 0:
+            fail[0], fail[1], fail[2], fail[3] = code, t, fail_link, value
+            break
+        if i == n_all - 1:
+            break
+        theta, thetad, ok = _rk4_step(
+            p, codes, q_a, q_b, t_a, t_b, t, h, theta, thetad, thdd, C, settings
+        )
+        if not (ok and np.all(np.isfinite(theta)) and np.all(np.isfinite(thetad))):
+            fail[0], fail[1], fail[2] = FAIL_NONFINITE, t + h, -1
+            break
+        # contact events: a link not in contact touching the object joins the mode
+        t1 = t + h
+        q1, qd1, _ = segment_state(q_a, q_b, t_a, t_b, t1)
+        free_gap[:] = np.nan
+        for k in range(4):
+            if codes[k] != NONE:
+                continue
+            contact_kinematics(p, q1, qd1, theta, thetad, k, C[k])
+            g = capsule_gap(p, q1, theta, k, C[k])
+            free_gap[k] = g
+            if g > 0.0:
+                continue
+            ev = events[n_events]
+            ev[EV_TIME] = t1
+            ev[EV_LINK] = k
+            ev[EV_PENETRATION] = -g
+            ev[EV_VN] = C[k, CF_VN]
+            ev[EV_VT] = C[k, CF_VT]
+            sliding = abs(C[k, CF_VT]) >= settings[S_SLIP_V_EPS]
+            codes[k] = SLIDE if sliding else ROLL
+            ev[EV_CHAR] = codes[k]
+            slip[k] = 0.0
+            n_events += 1
+            ecode = counting_condition(codes)
+            if ecode == 0 and not 0.0 <= C[k, CF_S] <= p[P_LEN + k]:
+                ecode = FAIL_PAST_END
+            ev[EV_CODE] = ecode
+            if ecode != 0:
+                fail[0], fail[1], fail[2], fail[3] = ecode, t1, k, -g
+                break
+            # inelastic touch: smallest joint-velocity change that satisfies the new rows (eq. 18)
+            for kk in range(4):
+                if codes[kk] != NONE:
+                    contact_kinematics(p, q1, qd1, theta, thetad, kk, C[kk])
+            GA, JA, _, _, _, vel, _ = assemble(codes, C, np.ones(4), mu)
+            y, _ = solve_small(gram(JA), vel)
+            dth = rmatvec(JA, y)
+            thetad = thetad + dth
+            ev[EV_DTHETA] = np.sqrt(np.sum(dth * dth))
+        if fail[0] != 0:
+            n = i + 1
+            break
+    return (
+        n,
+        T,
+        Q,
+        QD,
+        QDD,
+        TH,
+        THD,
+        THDD,
+        TAU,
+        FN,
+        FT,
+        VT,
+        GAP,
+        SPOS,
+        BETA,
+        SV,
+        MINOR,
+        MODES,
+        fail,
+        events,
+        n_events,
+    )
