@@ -195,6 +195,7 @@ def initial_grasp(
     s_margin: float = 0.02,
     clearance: float = 0.005,
     friction_margin: float = 0.25,
+    reach_dt: float = 0.005,
 ) -> Grasp:
     """Derive the initial grasp of ``task`` by the procedure in the module docstring.
 
@@ -204,6 +205,8 @@ def initial_grasp(
         s_margin: Minimum distance of a contact from either end of the distal link [m].
         clearance: Minimum capsule distance of a proximal link from the object [m].
         friction_margin: Required ``mu / mu_required - 1``.
+        reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
+            than the task's for speed (RK4 is accurate enough to tell how far a plan gets).
 
     Returns:
         The chosen :class:`Grasp`.
@@ -231,10 +234,10 @@ def initial_grasp(
             for j in (2, 3)
         ):
             continue
-        mu_req = required_friction(task, theta, mode)
-        if mu_req > mu_limit:
-            continue
         p, C, GA, JA, GAmu, JAmu, Mo, go = _static_terms(task, theta, mode)
+        # mu_required <= mu_limit  <=>  eq. 32 at rest is feasible with friction mu_limit
+        if solve_forces_closed_form(GA, friction_matrix(0, 2, mu_limit), -go, 0, 2)[1] != FORCE_OK:
+            continue
         Ma, ga = hand_dynamics(p, theta, np.zeros(4))
         code, _, _ = condition_checks(GA, JA, GAmu, JAmu, Ma, Mo, settings)
         if code != 0:
@@ -243,7 +246,7 @@ def initial_grasp(
         if status != FORCE_OK:
             continue
         tau = ga + JAmu.T @ f
-        ranked.append((float(tau @ tau), len(ranked), theta, mu_req, tau, C.copy()))
+        ranked.append((float(tau @ tau), len(ranked), theta, tau, C.copy()))
     if not ranked:
         raise ValueError(
             f"no admissible initial grasp for this task: {len(sols[0])} and {len(sols[1])} "
@@ -252,14 +255,15 @@ def initial_grasp(
         )
     ranked.sort(key=lambda c: (c[0], c[1]))
     best, best_reach = None, -1.0
+    coarse = task.replace(dt=max(task.dt, reach_dt))
     for cand in ranked:
-        plan = solve_segment(task, mode, 0.0, task.t_goal, cand[2])
+        plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand[2])
         reach = task.t_goal if plan.feasible else float(plan.failure.time)
         if reach > best_reach + 1e-9:
             best, best_reach = cand, reach
         if plan.feasible:
             break
-    _, _, theta, mu_req, tau, C = best
+    _, _, theta, tau, C = best
     p = task.packed()
     q = np.asarray(task.q_start)
     clear = []
@@ -271,7 +275,7 @@ def initial_grasp(
         theta=theta.copy(),
         contact_points=np.array([C[1, :2], C[3, :2]]),
         contact_positions=np.array([C[1, CF_S], C[3, CF_S]]),
-        mu_required=float(mu_req),
+        mu_required=required_friction(task, theta, mode),
         static_torque=np.asarray(tau).copy(),
         clearances=np.array(clear),
         n_candidates=len(ranked),

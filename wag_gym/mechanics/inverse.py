@@ -370,6 +370,18 @@ def solve_segment(
     return _segment_result(out, mode, segment_index)
 
 
+def _mode_strings(codes: np.ndarray) -> list[str]:
+    """Canonical mode string per instant; the codes change only at contact events."""
+    n = len(codes)
+    if n == 0:
+        return []
+    starts = [0, *(np.nonzero(np.any(np.diff(codes, axis=0) != 0, axis=1))[0] + 1), n]
+    out: list[str] = []
+    for a, b in zip(starts, starts[1:]):
+        out.extend([str(ContactMode.from_codes(codes[a]))] * (b - a))
+    return out
+
+
 def _mode_after(mode: ContactMode, events: np.ndarray) -> np.ndarray:
     codes = mode.codes
     for e in events:
@@ -405,7 +417,7 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
         zip(_ARRAYS, (T, Q, QD, QDD, TH, THD, THDD, TAU, FN, FT, VT, GAP, SPOS, BETA, SV, MINOR))
     )
     arrays = {k: v[:n].copy() for k, v in arrays.items()}
-    modes = [str(ContactMode.from_codes(c)) for c in MODES[:n]]
+    modes = _mode_strings(MODES[:n])
     evs = []
     for e in events[:n_events]:
         link = int(e[EV_LINK])
