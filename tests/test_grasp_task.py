@@ -119,12 +119,20 @@ def test_plan_cli_bad_arguments(args, match, capsys):
 def test_plan_cli_task_file_and_subprocess(tmp_path):
     spec = tmp_path / "task.json"
     spec.write_text(json.dumps({"mu": 0.3}))
-    out = subprocess.run([sys.executable, "-m", "wag_gym.plan", "--modes", "-R-R", "--task", str(spec)],
-                         capture_output=True, text=True, check=False)
+    out = subprocess.run(
+        [sys.executable, "-m", "wag_gym.plan", "--modes", "-R-R", "--task", str(spec)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["feasible"] in (True, False)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"frobnicate": 1}))
-    out = subprocess.run([sys.executable, "-m", "wag_gym.plan", "--modes", "-R-R", "--task", str(bad)],
-                         capture_output=True, text=True, check=False)
+    out = subprocess.run(
+        [sys.executable, "-m", "wag_gym.plan", "--modes", "-R-R", "--task", str(bad)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert out.returncode == 2 and "unknown fields ['frobnicate']" in out.stderr
