@@ -31,21 +31,26 @@ Choices the paper leaves open (defaults, all parameters):
   ``t_j+1 - t_j`` is log-uniform on ``[min_segment, t_hi - t_j]`` (more short segments, hence more
   switches). Either way the time is rounded to the ``task.dt`` grid of the inverse problem and the
   *final-segment rule* applies: if ``t_goal - t_j+1 < min_segment`` then ``t_j+1 = t_goal``. So
-  every segment lasts at least ``min_segment`` and no subgoal is stranded just short of the goal.
+  every segment lasts at least ``min_segment`` and no subgoal is stranded just short of the goal
+  (a last segment may exceed ``max_segment`` by less than ``min_segment``).
 * **Retries.** After a draw for which no mode succeeds, up to ``retries`` new draws are made
   (``1 + retries`` draws per expansion at most); then the branch dies (its subgoal stays in the
-  graph as a leaf short of the goal).
+  graph as a leaf short of the goal). Redrawing also stops once every time that the draw can
+  return has failed (e.g. near the goal, where the final-segment rule leaves only ``t_goal``).
 * **Branching bounds.** ``max_branching`` caps the children per expansion: the candidate modes
   are then tried in a random order and the expansion stops after ``max_branching`` feasible ones
   (None: every candidate mode is solved, in the fixed order of
   :func:`wag_gym.modes.modes_for_contacts`). ``max_frontier`` caps the subgoals expanded per step
   of a generation: when more are produced, a random subset of that size is expanded and the others
-  stay leaves (None: no cap). Randomness comes only from ``numpy.random.default_rng(seed)``.
+  stay leaves (None: no cap; the default 16 is a safety bound that never binds on the default
+  task, where few sliding segments succeed). Randomness comes only from
+  ``numpy.random.default_rng(seed)``.
 * **Cheap pre-check.** With ``precheck=True`` a candidate mode is first tested with
   :func:`wag_gym.check_feasibility` (24)-(28) at the start state and skipped when it fails. Off by
   default: on the default task it never rejects a mode (the failures are force conditions, eq.
   4-6, which it does not test) and a failing segment already stops at its first instant, for
-  about the price of the check (see ``bench_planner``).
+  about the price of the check: it made ``it_max = 10`` about 25 % slower (``bench_planner
+  --precheck``).
 
 After selection the chosen plan is evaluated again from scratch with
 :func:`wag_gym.evaluate_plan`; :attr:`PlannerResult.consistent` records that its cost equals the
@@ -95,7 +100,9 @@ class PlannerResult:
         n_prechecks: Calls of :func:`wag_gym.check_feasibility` (``precheck=True`` only).
         n_precheck_rejects: Modes skipped by the pre-check.
         n_draws: Switching times drawn.
-        n_dead_branches: Expansions that exhausted their retries.
+        n_dead_branches: Expansions that exhausted their retries (or every possible
+            ``t_j+1``).
+        n_frontier_truncations: Generation steps where ``max_frontier`` dropped subgoals.
         wall_time: Wall time of the search and selection [s].
         n_nodes: Subgoals in the graph (root included).
         n_goal_nodes: Subgoals at ``t_goal``.
@@ -122,6 +129,7 @@ class PlannerResult:
     n_precheck_rejects: int
     n_draws: int
     n_dead_branches: int
+    n_frontier_truncations: int
     wall_time: float
     n_nodes: int
     n_goal_nodes: int
@@ -151,6 +159,7 @@ class PlannerResult:
             "n_precheck_rejects": self.n_precheck_rejects,
             "n_draws": self.n_draws,
             "n_dead_branches": self.n_dead_branches,
+            "n_frontier_truncations": self.n_frontier_truncations,
             "wall_time": self.wall_time,
             "verify_time": self.verify_time,
             "n_nodes": self.n_nodes,
@@ -287,6 +296,15 @@ class RandomizedPlanner:
             k = self._n_goal
         return k
 
+    def _n_outcomes(self, k_j: int) -> int:
+        """How many distinct grid indices :meth:`_draw_end` can return from ``k_j``."""
+        lo = k_j + self._k_min
+        hi = min(self._n_goal, k_j + self._k_max)
+        if lo >= hi:
+            return 1
+        last_inner = self._n_goal - self._k_min  # later draws snap to the goal
+        return max(0, min(hi, last_inner) - lo + 1) + (1 if hi > last_inner else 0)
+
     def _candidates(self, contacts: tuple[int, ...]) -> list[ContactMode]:
         """Modes of the contacts present that satisfy the counting conditions (22)-(23)."""
         modes = self._modes.get(contacts)
@@ -347,9 +365,14 @@ class RandomizedPlanner:
         """Subgoals at one random ``t_j+1`` from ``node`` (fig. 7), with redraws on failure."""
         candidates = self._candidates(node.contacts)
         k_j = self._steps[node.id]
+        n_outcomes = self._n_outcomes(k_j)
+        tried: set[int] = set()
         for _ in range(1 + self.retries):
+            if len(tried) >= n_outcomes:
+                break  # every possible t_j+1 failed already: redrawing cannot help
             k_end = self._draw_end(rng, k_j)
             self._stats["draws"] += 1
+            tried.add(k_end)
             order = candidates
             if self.max_branching is not None and len(candidates) > 1:
                 order = [candidates[i] for i in rng.permutation(len(candidates))]
@@ -382,7 +405,16 @@ class RandomizedPlanner:
         self._modes: dict = {}
         self._failures: dict[str, int] = {}
         self._stats = dict.fromkeys(
-            ("evaluations", "cache_hits", "prechecks", "precheck_rejects", "draws", "dead"), 0
+            (
+                "evaluations",
+                "cache_hits",
+                "prechecks",
+                "precheck_rejects",
+                "draws",
+                "dead",
+                "truncations",
+            ),
+            0,
         )
         for it in range(self.it_max):
             self._iteration = it
@@ -396,6 +428,7 @@ class RandomizedPlanner:
                 if self.max_frontier is not None and len(produced) > self.max_frontier:
                     keep = np.sort(rng.choice(len(produced), self.max_frontier, replace=False))
                     produced = [produced[i] for i in keep]
+                    self._stats["truncations"] += 1
                 frontier = produced
         path = self._graph.min_cost_path()
         wall = time.perf_counter() - start
@@ -414,11 +447,12 @@ class RandomizedPlanner:
         consistent = False
         t0 = time.perf_counter()
         if found:
-            plan = evaluate_plan(self.task, modes, times, theta0=self.theta0, settings=self.settings)
+            plan = evaluate_plan(
+                self.task, modes, times, theta0=self.theta0, settings=self.settings
+            )
             evaluated = plan.cost
             consistent = bool(
-                plan.feasible
-                and abs(evaluated - cost) <= CONSISTENCY_RTOL * max(abs(cost), 1e-300)
+                plan.feasible and abs(evaluated - cost) <= CONSISTENCY_RTOL * max(abs(cost), 1e-300)
             )
         verify = time.perf_counter() - t0
         return PlannerResult(
@@ -434,6 +468,7 @@ class RandomizedPlanner:
             n_precheck_rejects=s["precheck_rejects"],
             n_draws=s["draws"],
             n_dead_branches=s["dead"],
+            n_frontier_truncations=s["truncations"],
             wall_time=wall,
             n_nodes=g.n_nodes,
             n_goal_nodes=len(g.goal_nodes()),

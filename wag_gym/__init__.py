@@ -43,3 +43,5 @@ __all__ = [
 ]
 
 __version__ = "0.1.0"
+
+from wag_gym import envs  # noqa: E402, F401  (registers the Gymnasium ids)

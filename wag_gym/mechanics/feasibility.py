@@ -27,6 +27,12 @@ from wag_gym.mechanics.contact import (
     N_FIELDS,
     contact_kinematics,
 )
+from wag_gym.mechanics.forces import (
+    FORCE_FRICTION,
+    FORCE_OK,
+    FORCE_TENSILE,
+    solve_forces_closed_form,
+)
 from wag_gym.mechanics.hand import hand_dynamics
 from wag_gym.mechanics.instant import (
     condition_checks,
@@ -35,6 +41,7 @@ from wag_gym.mechanics.instant import (
     slip_direction,
 )
 from wag_gym.mechanics.inverse import SolverSettings, _check_state, describe_condition
+from wag_gym.mechanics.kernel import FAIL_FRICTION, FAIL_QP, FAIL_TENSILE
 from wag_gym.modes import ContactMode
 from wag_gym.task import TaskParams
 
@@ -185,12 +192,15 @@ def check_feasibility(
     theta_dot=None,
     q_ddot=None,
     settings: SolverSettings | None = None,
+    forces: bool = False,
 ) -> FeasibilityReport:
     """Check the conditions (22)-(28) for ``mode`` at a state, in the paper's order.
 
     The counting conditions (22)-(23) come first; a mode that fails them reports no matrices'
     numbers (NaN). Then the rank conditions (24)-(27) and the P-matrix condition (28) on the
-    matrices of :func:`mode_matrices`.
+    matrices of :func:`mode_matrices`. With ``forces=True``, also the contact-force problem of
+    eq. 32 at the state (``M_o q_ddot - g_o``; at a switching time the object is at rest and
+    ``q_ddot = 0``): the first instant of the segment the mode would start.
 
     Returns:
         A :class:`FeasibilityReport` naming the first failed condition and its numbers.
@@ -211,6 +221,15 @@ def check_feasibility(
     code, sv, minor = condition_checks(
         mm.G_A, mm.J_A, mm.G_Amu, mm.J_Amu, Ma, Mo, settings.vector()
     )
+    if code == 0 and forces:
+        qdd = np.zeros(3) if q_ddot is None else _check_state("q_ddot", q_ddot, 3)
+        go = np.array([task.object_mass * task.gravity[0], task.object_mass * task.gravity[1], 0.0])
+        _, status, _ = solve_forces_closed_form(
+            mm.G_Amu, mm.B_mu, Mo * qdd - go, mode.n_sliding, mode.n_rolling
+        )
+        code = {FORCE_OK: 0, FORCE_TENSILE: FAIL_TENSILE, FORCE_FRICTION: FAIL_FRICTION}.get(
+            int(status), FAIL_QP
+        )
     return FeasibilityReport(
         code == 0,
         int(code),

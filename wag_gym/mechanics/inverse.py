@@ -461,9 +461,16 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
     )
 
 
-def _concatenate(
-    parts: list[PlanResult], modes: tuple[str, ...], switch_times: tuple[float, ...]
+def concatenate_results(
+    parts: list[PlanResult],
+    modes: tuple[str, ...] | None = None,
+    switch_times: tuple[float, ...] | None = None,
 ) -> PlanResult:
+    """Join consecutive segment results into one plan result."""
+    if modes is None:
+        modes = tuple(m for r in parts for m in r.mode_sequence)
+    if switch_times is None:
+        switch_times = tuple(float(r.t[0]) for r in parts[1:])
     arrays = {k: np.concatenate([getattr(r, k) for r in parts]) for k in _ARRAYS}
     failure = next((r.failure for r in parts if r.failure is not None), None)
     costs = [c for r in parts for c in r.segment_costs]
@@ -593,4 +600,4 @@ def evaluate_plan(
             break
         theta, theta_dot = seg.theta[-1], seg.theta_dot[-1]
         contacts = ContactMode(seg.modes[-1]).contacts
-    return _concatenate(parts, names, times)
+    return concatenate_results(parts, names, times)

@@ -144,33 +144,18 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
     mu = p[P_MU]
     gap_tol = settings[S_GAP_TOL]
     code = counting_condition(codes)
-    if code != 0:
-        fail[0], fail[1], fail[2] = code, t_a, -1
-        return (
-            0,
-            T,
-            Q,
-            QD,
-            QDD,
-            TH,
-            THD,
-            THDD,
-            TAU,
-            FN,
-            FT,
-            VT,
-            GAP,
-            SPOS,
-            BETA,
-            SV,
-            MINOR,
-            MODES,
-            fail,
-            events,
-            n_events,
-        )
     n = 0
-    for i in range(n_all):
+    n_loop = n_all
+    if code != 0:  # record the state at t_a only, so that callers always get one instant
+        fail[0], fail[1], fail[2] = code, t_a, -1
+        T[0] = t_a
+        Q[0], QD[0], QDD[0] = segment_state(q_a, q_b, t_a, t_b, t_a)
+        TH[0] = theta
+        THD[0] = thetad
+        MODES[0] = codes
+        n = 1
+        n_loop = 0
+    for i in range(n_loop):
         t = t_a + i * h
         q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
         thdd, ok = joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings)

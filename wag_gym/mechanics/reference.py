@@ -70,6 +70,12 @@ def _min_minor(A):
     )
 
 
+def _outputs(n, rows, modes, fail):
+    """The kernel's output tuple (no contact events: the reference stops before them)."""
+    out = [v[:, 0] if v.shape[1] == 1 else v for v in rows.values()]
+    return (n, *out, modes, fail, np.zeros((4, N_EV)), 0)
+
+
 def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, s, solver="daqp"):
     """Same signature and outputs as ``segment_kernel`` (plus the QP ``solver`` name)."""
     n_all = n_steps + 1
@@ -106,16 +112,13 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
     theta, thetad = theta0.copy(), thetad0.copy()
     slip = np.zeros(4)
     n = 0
-    if counting_condition(codes):
+    if counting_condition(codes):  # like the kernel: only the state at t_a
         fail[:3] = counting_condition(codes), t_a, -1
-        return (
-            0,
-            *[v[:, 0] if v.shape[1] == 1 else v for v in rows.values()][:16],
-            modes,
-            fail,
-            np.zeros((4, N_EV)),
-            0,
-        )
+        rows["T"][0] = t_a
+        rows["Q"][0], rows["QD"][0], rows["QDD"][0] = segment_state(q_a, q_b, t_a, t_b, t_a)
+        rows["TH"][0], rows["THD"][0] = theta0, thetad0
+        modes[0] = codes
+        return _outputs(1, rows, modes, fail)
 
     def acc(t, th, thd):
         q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
@@ -197,5 +200,4 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
         if any(codes[k] == NONE and capsule_gap(p, q1, theta, k, C1[k]) <= 0.0 for k in range(4)):
             fail[:3] = FAIL_REFERENCE_EVENT, t + h, -1  # out of the reference's scope
             break
-    out = [v[:, 0] if v.shape[1] == 1 else v for v in rows.values()]
-    return (n, *out, modes, fail, np.zeros((4, N_EV)), 0)
+    return _outputs(n, rows, modes, fail)

@@ -1,0 +1,92 @@
+"""The randomized task family of WholeArmGraspRandom-v0.
+
+Each task draws, independently and uniformly (angles in degrees):
+
+=================  ====================================================================
+initial pose       x in [-0.02, 0.02] m, z in [0.28, 0.32] m, phi in [10, 30] deg
+goal pose          x in [-0.01, 0.01] m, phi in [-5, 5] deg, z = (lowest point of the
+                   ellipse at that angle above the palm) + [0, 0.03] m
+semi-axes          a in [0.17, 0.20] m, b in [0.13, 0.16] m
+object mass        [2.5, 3.5] kg; inertia m (a^2 + b^2) / 4 (the paper's relation)
+friction mu        [0.2, 0.4]
+link radius        [5, 12] mm
+=================  ====================================================================
+
+everything else as in the paper's task. A draw is kept when :func:`wag_gym.grasp.initial_grasp`
+finds an initial grasp for it (second links touching, statically holdable with margin); otherwise
+it is redrawn (at most ``max_tries`` times). Tasks are a pure function of the seed.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from wag_gym.grasp import Grasp, initial_grasp
+from wag_gym.task import DEFAULT_TASK, TaskParams
+
+__all__ = ["RANGES", "sample_task", "seeded_task"]
+
+RANGES = {
+    "x_start": (-0.02, 0.02),
+    "z_start": (0.28, 0.32),
+    "phi_start_deg": (10.0, 30.0),
+    "x_goal": (-0.01, 0.01),
+    "phi_goal_deg": (-5.0, 5.0),
+    "z_goal_clearance": (0.0, 0.03),
+    "a": (0.17, 0.20),
+    "b": (0.13, 0.16),
+    "object_mass": (2.5, 3.5),
+    "mu": (0.2, 0.4),
+    "link_radius": (0.005, 0.012),
+}
+
+
+def _draw(rng: np.random.Generator) -> TaskParams:
+    u = {k: float(rng.uniform(*v)) for k, v in RANGES.items()}
+    a, b = u["a"], u["b"]
+    phi_goal = math.radians(u["phi_goal_deg"])
+    lowest = math.sqrt((a * math.sin(phi_goal)) ** 2 + (b * math.cos(phi_goal)) ** 2)
+    m = u["object_mass"]
+    return DEFAULT_TASK.replace(
+        q_start=(u["x_start"], u["z_start"], math.radians(u["phi_start_deg"])),
+        q_goal=(u["x_goal"], lowest + u["z_goal_clearance"], phi_goal),
+        semi_axes=(a, b),
+        object_mass=m,
+        object_inertia=m * (a * a + b * b) / 4.0,
+        mu=u["mu"],
+        link_radius=u["link_radius"],
+    )
+
+
+def sample_task(rng: np.random.Generator, max_tries: int = 20) -> tuple[TaskParams, Grasp]:
+    """Draw a task of the family and its initial grasp.
+
+    Args:
+        rng: The random generator (the environment's ``np_random``).
+        max_tries: Redraws allowed when a draw admits no initial grasp.
+
+    Returns:
+        ``(task, grasp)``.
+
+    Raises:
+        RuntimeError: if no draw admitted a grasp (with the last reason).
+    """
+    reason = ""
+    for _ in range(max_tries):
+        task = _draw(rng)
+        try:
+            return task, initial_grasp(task)
+        except ValueError as exc:
+            reason = str(exc)
+    raise RuntimeError(
+        f"no task of the family admitted an initial grasp in {max_tries} draws: {reason}"
+    )
+
+
+@functools.lru_cache(maxsize=256)
+def seeded_task(seed: int) -> tuple[TaskParams, Grasp]:
+    """Task number ``seed`` of the family (the benchmark's fixed task set uses seeds 0..N-1)."""
+    return sample_task(np.random.default_rng([0x5A6, int(seed)]))
