@@ -500,6 +500,21 @@ class WholeArmGraspEnv(gym.Env):
             plt.close(self._fig)
             self._fig = None
 
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict:
+        """Everything but the PyBullet client and any figure (they are rebuilt on demand)."""
+        state = self.__dict__.copy()
+        state["_scene"] = None
+        state["_fig"] = None
+        state.pop("_img", None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        if self.physics == "pybullet" and not self._done and self.segments is not None:
+            # the PyBullet world is not pickled: an episode in progress cannot continue
+            self._done = True
+
     # ------------------------------------------------------------------ export
     def export_trajectory(self, path) -> None:
         """Write the episode's planned and executed trajectories to CSV.

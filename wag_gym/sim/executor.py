@@ -14,10 +14,11 @@ between the rigid model and Bullet's soft, iterative contacts, so they add littl
 torque cost (measured by ``tests/test_executor.py`` and the environment benchmark).
 
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
-of the zero-order hold), the object pose against the plan at every step, and every
-``contact_every`` steps the contact state of each link (touching or not; sliding when
-``|v_T| > slip_threshold``) against the plan's mode, including links that touch while the plan
-says they should not (new contacts).
+of the zero-order hold), the object and joint states at every step, and every ``contact_every``
+steps the object pose error to the plan and the contact state of each link against the plan's
+mode: touching or not (Bullet's contact points), sliding when the relative tangential velocity
+at the contact, eq. 15 evaluated at the measured state, exceeds ``slip_threshold``; links that
+touch while the plan has them free are reported as new contacts.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet
 
+from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
 from wag_gym.mechanics.inverse import PlanResult
 from wag_gym.sim.scene import GraspScene
 
@@ -127,11 +129,12 @@ def execute_plan(
     idx = np.nonzero(keep)[0]
     n = len(idx)
     dt = scene.task.dt
-    Q = np.zeros((n, 3))
-    QD = np.zeros((n, 3))
-    TH = np.zeros((n, 4))
-    THD = np.zeros((n, 4))
-    TAU = np.zeros((max(n - 1, 0), 4))
+    p = scene.task.packed()
+    rec = np.zeros(N_FIELDS)
+    # plain Python lists in the loop: numpy's per-call overhead exceeds a physics step here
+    ff, ref, ref_d = plan.tau[idx].tolist(), plan.theta[idx].tolist(), plan.theta_dot[idx].tolist()
+    states: list[tuple] = []
+    applied: list[list[float]] = []
     samples, touching, sliding = [], [], []
     mismatch = np.zeros(4)
     missing = np.zeros(4, dtype=int)
@@ -139,29 +142,34 @@ def execute_plan(
     failure_time = None
     new_contacts: list[tuple[int, float]] = []
     seen_new: set[int] = set()
-    last = n - 1
     # bind the client's functions once: BulletClient.__getattr__ costs more than a physics step
     bc = scene.client
     get_states, motor, sim_step = bc.getJointStates, bc.setJointMotorControlArray, bc.stepSimulation
+    get_contacts = bc.getContactPoints
     hand, obj, torque = scene.hand_id, scene.object_id, pybullet.TORQUE_CONTROL
     joints, obj_joints = [0, 1, 2, 3], [0, 1, 2]
-    for j, i in enumerate(idx):
-        for r, st in enumerate(get_states(obj, obj_joints)):
-            Q[j, r], QD[j, r] = st[0], st[1]
-        for r, st in enumerate(get_states(hand, joints)):
-            TH[j, r], THD[j, r] = st[0], st[1]
-        err_p = np.hypot(*(Q[j, :2] - plan.q[i, :2]))
-        err_a = abs(Q[j, 2] - plan.q[i, 2])
+    kp, kd = s.kp, s.kd
+    for j in range(n):
+        i = idx[j]
+        os_ = get_states(obj, obj_joints)
+        hs = get_states(hand, joints)
+        states.append((os_, hs))
         if j % s.contact_every == 0 or j == n - 1:
-            mode = plan.modes[i]
+            q = np.array([st[0] for st in os_])
+            q_dot = np.array([st[1] for st in os_])
+            th = np.array([st[0] for st in hs])
+            th_dot = np.array([st[1] for st in hs])
             touch = np.zeros(4, dtype=bool)
+            for cp in get_contacts(bodyA=hand, bodyB=obj):
+                touch[cp[3]] = True
             slide = np.zeros(4, dtype=bool)
-            for rec in scene.contacts():
-                touch[rec.link] = True
-                slide[rec.link] |= abs(rec.tangential_velocity) > s.slip_threshold
+            for k in np.flatnonzero(touch):  # the model's slip (eq. 15) at the measured state
+                contact_kinematics(p, q, q_dot, th, th_dot, k, rec)
+                slide[k] = abs(rec[CF_VT]) > s.slip_threshold
             samples.append(i)
             touching.append(touch)
             sliding.append(slide)
+            mode = plan.modes[i]
             for k in range(4):
                 if mode[k] == "-":
                     if touch[k] and k not in seen_new:
@@ -173,19 +181,27 @@ def execute_plan(
                     mismatch[k] += (mode[k] == "S") != slide[k]
                 if missing[k] >= s.lost_contact_steps and failure is None:
                     failure, failure_time = f"lost contact on link {k}", float(plan.t[i])
-        if failure is None and (err_p > s.position_tolerance or err_a > s.angle_tolerance):
-            failure = (
-                f"object drifted from the plan by {1e3 * err_p:.1f} mm / "
-                f"{np.degrees(err_a):.2f} deg"
-            )
-            failure_time = float(plan.t[i])
+            err_p = float(np.hypot(q[0] - plan.q[i, 0], q[1] - plan.q[i, 1]))
+            err_a = abs(q[2] - plan.q[i, 2])
+            if failure is None and (err_p > s.position_tolerance or err_a > s.angle_tolerance):
+                failure = (
+                    f"object drifted from the plan by {1e3 * err_p:.1f} mm / "
+                    f"{np.degrees(err_a):.2f} deg"
+                )
+                failure_time = float(plan.t[i])
         if failure is not None or j == n - 1:
-            last = j
             break
-        tau = plan.tau[i] + s.kp * (plan.theta[i] - TH[j]) + s.kd * (plan.theta_dot[i] - THD[j])
-        TAU[j] = tau
-        motor(hand, joints, torque, forces=tau.tolist())
+        fj, rj, rdj = ff[j], ref[j], ref_d[j]
+        forces = [fj[r] + kp * (rj[r] - hs[r][0]) + kd * (rdj[r] - hs[r][1]) for r in range(4)]
+        applied.append(forces)
+        motor(hand, joints, torque, forces=forces)
         sim_step()
+    last = len(states) - 1
+    Q = np.array([[st[0] for st in o] for o, _ in states])
+    QD = np.array([[st[1] for st in o] for o, _ in states])
+    TH = np.array([[st[0] for st in h] for _, h in states])
+    THD = np.array([[st[1] for st in h] for _, h in states])
+    TAU = np.array(applied).reshape(-1, 4)
     scene.apply_torques(TAU[last - 1] if last > 0 else np.zeros(4))  # the hold after the segment
     m = last + 1
     t = plan.t[idx[:m]]

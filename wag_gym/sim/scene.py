@@ -59,7 +59,10 @@ any number of the model. Conventions are those of :mod:`wag_gym.task`:
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,6 +200,25 @@ class ContactRecord:
     normal_velocity: float
 
 
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence the process's C-level stdout (PyBullet's banner would corrupt JSON output)."""
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # no real file descriptor (e.g. captured)
+        yield
+        return
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
 def _point_velocity(state, point) -> np.ndarray:
     """World velocity of the material point ``point`` of a link (``getLinkState`` tuple)."""
     com = np.asarray(state[0])
@@ -235,7 +257,8 @@ class GraspScene:
         self._colors = [_LINK_RGBA] * 4
         self._tau = np.zeros(4)
         mode = pybullet.GUI if self.render else pybullet.DIRECT
-        self._bc = bullet_client.BulletClient(connection_mode=mode)
+        with _quiet_stdout():  # the C library prints "argv[0]=" on connect
+            self._bc = bullet_client.BulletClient(connection_mode=mode)
         self._client_id = self._bc._client
         self.reset(task.q_start, np.zeros(4))
 

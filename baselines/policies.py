@@ -1,0 +1,654 @@
+"""Baseline policies of WholeArmGrasp-v0, all behind one interface.
+
+Every baseline is a :class:`Policy` over the **same** environment (the native
+``WholeArmGrasp-v0`` action: ``(mode index, np.array([u], float32))``, see
+:class:`wag_gym.envs.WholeArmGraspEnv`). A policy sees the observation and the *unwrapped*
+environment, i.e. the documented planning interface: ``env.task``, ``env.grasp``, the state
+``env.t``, ``env.theta``, ``env.theta_dot``, ``env.mode``, ``env.action_masks()``,
+``env.fraction_for(t_next)``, ``env.min_segment``, ``env.max_decisions``, ``env.torque_limit``,
+``env.solver_settings`` and ``env.mask_forces``. Planning policies use the analytic model
+(:func:`wag_gym.solve_segment`, section 4.3) whatever the environment's physics; the harness
+(:mod:`baselines.harness`) measures what the environment then executes.
+
+=============  ===============================================================================
+name           what it does
+=============  ===============================================================================
+``random``     a uniformly random mode among those ``action_masks()`` allows and a uniform
+               switching fraction ``u ~ U[0, 1]`` at every decision (seeded).
+``fixed``      all-rolling (every contact rolls, ``-R-R`` at the start) when the mask allows it,
+               else the first allowed mode; ``n_segments`` equal segments (default 1: one segment
+               to ``t_goal``).
+``greedy``     at every decision the candidate (mode, switching time) whose next segment has the
+               least planned cost per second (below).
+``planner``    the paper's randomized planner (:class:`~baselines.planner.RandomizedPlanner`,
+               section 4.2) run once at reset, then its modes and switching times replayed.
+``exhaustive`` every mode sequence with switching times on a time grid (branch and bound), the
+               cheapest replayed: the best-known cost on that grid, the reference.
+=============  ===============================================================================
+
+Conventions shared by the planning policies:
+
+* **Feasibility of a segment** is what the environment's :meth:`step` demands: the mode passes
+  :func:`wag_gym.check_feasibility` (22)-(28), plus the contact-force problem of eq. 32 at rest
+  when ``env.mask_forces``, at the segment's start; the inverse problem of the segment succeeds
+  (:func:`wag_gym.solve_segment`); and no planned torque exceeds ``env.torque_limit``.
+* **Cost** is the planned torque cost of eq. 31, ``int tau^T tau dt`` (the ``plan.cost`` of
+  :func:`wag_gym.solve_segment`).
+* **Switching times to actions**: :func:`native_action` turns a desired next switching time into
+  the fraction ``env.fraction_for(t_next)`` rounded *down* to float32, so the executed time is at
+  most one float32 step (~1e-7 s) before the desired one and never crosses the final-segment
+  threshold ``t_goal - min_segment`` upward.
+* ``n_evaluations`` counts the policy's own calls of :func:`wag_gym.solve_segment` (inverse-problem
+  evaluations) in the current episode; the environment's solve of the executed segment is not
+  counted. ``planned_cost`` is the model cost the policy expects for the whole episode (None when
+  it does not plan ahead).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baselines.planner import PlannerResult, RandomizedPlanner
+from wag_gym.envs import decode_mode, mode_index
+from wag_gym.mechanics.feasibility import check_feasibility
+from wag_gym.mechanics.instant import counting_condition
+from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
+from wag_gym.modes import ContactMode, modes_for_contacts
+from wag_gym.task import TaskParams
+from wag_gym.trajectory import nominal_pose
+
+__all__ = [
+    "Policy",
+    "RandomPolicy",
+    "FixedPolicy",
+    "GreedyPolicy",
+    "PlannerPolicy",
+    "ExhaustivePolicy",
+    "ExhaustiveResult",
+    "exhaustive_search",
+    "native_action",
+    "all_rolling",
+    "segment_ok",
+    "make_policy",
+    "POLICY_KINDS",
+    "TIME_GRID",
+]
+
+#: Default time grid [s] of the greedy candidates and of the exhaustive search (8 slots on 2 s).
+TIME_GRID = 0.25
+
+NativeAction = tuple[int, np.ndarray]
+
+
+def _check_int(name: str, value, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_grid(name: str, value, t_goal: float | None = None) -> float:
+    try:
+        step = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number of seconds, got {value!r}") from None
+    if not math.isfinite(step) or step <= 0.0:
+        raise ValueError(f"{name} must be a finite time > 0 [s], got {value!r}")
+    if t_goal is not None:
+        n = t_goal / step
+        if abs(n - round(n)) > 1e-9:
+            raise ValueError(f"{name}={step} must divide t_goal={t_goal} into whole slots")
+    return step
+
+
+def native_action(env, mode: ContactMode | str, t_next: float) -> NativeAction:
+    """The native action that requests ``mode`` up to the switching time ``t_next``.
+
+    Args:
+        env: The unwrapped environment (its current time is the segment's start).
+        mode: The requested mode (canonical or the paper's alias); the action's mode index is
+            :func:`wag_gym.envs.mode_index` of it.
+        t_next: Desired next switching time [s]; ``>= t_goal`` means the final segment.
+
+    Returns:
+        ``(mode index, np.array([u], float32))`` with ``u = env.fraction_for(t_next)`` rounded
+        down to float32 (see the module docstring).
+
+    Raises:
+        ValueError: if ``t_next`` is before ``env.t + env.min_segment``.
+    """
+    u = env.fraction_for(min(float(t_next), env.task.t_goal))
+    u32 = np.float32(u)
+    if float(u32) > u:
+        u32 = np.nextafter(u32, np.float32(0.0))
+    return mode_index(mode), np.array([u32], dtype=np.float32)
+
+
+def all_rolling(contacts) -> ContactMode:
+    """The mode in which every contact of ``contacts`` rolls (``-R-R`` for links 1 and 3)."""
+    return ContactMode("".join("R" if k in tuple(contacts) else "-" for k in range(4)))
+
+
+def segment_ok(seg: PlanResult, torque_limit: float) -> bool:
+    """Whether a solved segment is feasible and within the torque limit (as the env demands)."""
+    return bool(seg.feasible) and (
+        len(seg.tau) == 0 or float(np.abs(seg.tau).max()) <= torque_limit
+    )
+
+
+class Policy:
+    """The interface of every baseline (and of the trained agents' adapter).
+
+    Attributes:
+        name: Short name used in tables.
+        n_evaluations: Inverse-problem evaluations (:func:`wag_gym.solve_segment` calls) made by
+            the policy in the current episode, or None if it makes none worth reporting.
+        planned_cost: The model cost (eq. 31) the policy expects for the episode, or None.
+    """
+
+    name: str = "policy"
+
+    def __init__(self) -> None:
+        self.n_evaluations: int | None = None
+        self.planned_cost: float | None = None
+
+    def reset(self, env) -> None:
+        """Prepare an episode; ``env`` is the unwrapped environment just reset.
+
+        Args:
+            env: The unwrapped :class:`~wag_gym.envs.WholeArmGraspEnv`.
+        """
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        """The action at the current decision.
+
+        Args:
+            obs: The observation (37 floats).
+            env: The unwrapped environment.
+
+        Returns:
+            A native action ``(mode index, np.array([u], float32))``.
+        """
+        raise NotImplementedError
+
+
+class RandomPolicy(Policy):
+    """A uniformly random allowed mode and a uniform switching fraction.
+
+    Args:
+        seed: Seed of ``numpy.random.default_rng``. The generator is created here and advances
+            over the episodes, so a fresh policy with the same seed replays the same episodes.
+    """
+
+    name = "random"
+
+    def __init__(self, seed: int = 0) -> None:
+        super().__init__()
+        self.seed = _check_int("seed", seed, 0)
+        self.rng = np.random.default_rng(self.seed)
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        allowed = np.flatnonzero(env.action_masks())
+        index = int(self.rng.choice(allowed))
+        return index, np.array([self.rng.uniform()], dtype=np.float32)
+
+
+class FixedPolicy(Policy):
+    """All contacts rolling (else the first allowed mode) on ``n_segments`` equal segments.
+
+    Args:
+        n_segments: Number of equal segments ``[k T / n, (k + 1) T / n]`` (1: one segment to
+            ``t_goal``); at most ``env.max_decisions`` and each at least ``env.min_segment``
+            long (checked at reset).
+    """
+
+    name = "fixed"
+
+    def __init__(self, n_segments: int = 1) -> None:
+        super().__init__()
+        self.n_segments = _check_int("n_segments", n_segments, 1)
+
+    def reset(self, env) -> None:
+        T = env.task.t_goal
+        if self.n_segments > env.max_decisions or T / self.n_segments < env.min_segment - 1e-9:
+            raise ValueError(
+                f"n_segments={self.n_segments} does not fit the environment: at most "
+                f"max_decisions={env.max_decisions} segments of at least "
+                f"min_segment={env.min_segment} s in t_goal={T} s"
+            )
+        self._k = 0
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        mode = _rolling_or_first(env)
+        self._k += 1
+        t_next = env.task.t_goal * self._k / self.n_segments
+        return native_action(env, mode, max(t_next, env.t + env.min_segment))
+
+
+def _decode(index: int, env) -> ContactMode:
+    return decode_mode(index, env.mode.contacts)
+
+
+def _grid_index(t: float, step: float) -> int:
+    """Index of the grid point nearest ``t`` (executed times sit within ~1e-7 s of it)."""
+    return int(round(t / step))
+
+
+class GreedyPolicy(Policy):
+    """Least planned cost per second of the next segment, over a small candidate set.
+
+    Candidates at a decision at time ``t`` (grid index ``k = round(t / grid)``): every mode
+    ``action_masks()`` allows, times every end time among the grid points ``(k + h) grid`` for
+    ``h`` in ``horizons`` (default 1, 2 and 4 slots: 0.25, 0.5 and 1 s ahead) and ``t_goal``,
+    keeping the times at least ``min_segment`` after ``t`` and not past ``t_goal``. Each candidate
+    segment is solved with :func:`wag_gym.solve_segment` from the environment's current model
+    state ``(t, theta, theta_dot)``; infeasible ones (see the module docstring) are skipped. The
+    choice minimises ``cost / (t_next - t)`` (the mean torque power ``tau^T tau`` of the segment,
+    the integrand of eq. 31): the raw cost would always prefer the shortest segment, although the
+    episode must cover ``[0, t_goal]`` anyway. Ties go to the earlier candidate (mode order of the
+    mask, then increasing time). If no candidate is feasible, the first allowed mode is requested
+    to ``t_goal`` (the episode then fails in the environment). The end times lie on the grid, so
+    on the same grid the exhaustive search can only do better.
+
+    Args:
+        grid: Time grid [s] of the end times (must divide ``t_goal``).
+        horizons: Slots ahead considered, positive integers.
+    """
+
+    name = "greedy"
+
+    def __init__(self, grid: float = TIME_GRID, horizons: tuple[int, ...] = (1, 2, 4)) -> None:
+        super().__init__()
+        self.grid = _check_grid("grid", grid)
+        hs = tuple(horizons)
+        if not hs:
+            raise ValueError("horizons must name at least one number of slots ahead")
+        self.horizons = tuple(_check_int("horizons entry", h, 1) for h in hs)
+
+    def reset(self, env) -> None:
+        _check_grid("grid", self.grid, env.task.t_goal)
+        self.n_evaluations = 0
+        self.planned_cost = 0.0
+
+    def candidates(self, env) -> list[float]:
+        """The candidate end times at the environment's current time."""
+        T = env.task.t_goal
+        k = _grid_index(env.t, self.grid)
+        times = {min(round((k + h) * self.grid, 12), T) for h in self.horizons} | {T}
+        return sorted(t for t in times if t >= env.t + env.min_segment - 1e-6)
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        best = None
+        allowed = np.flatnonzero(env.action_masks())
+        for index in allowed:
+            mode = _decode(int(index), env)
+            for t_next in self.candidates(env):
+                self.n_evaluations += 1
+                seg = solve_segment(
+                    env.task, mode, env.t, t_next, env.theta, env.theta_dot, env.solver_settings
+                )
+                if not segment_ok(seg, env.torque_limit):
+                    continue
+                rate = seg.cost / (t_next - env.t)
+                if best is None or rate < best[0]:
+                    best = (rate, mode, t_next, seg.cost)
+        if best is None:
+            self.planned_cost = math.inf
+            return native_action(env, _decode(int(allowed[0]), env), env.task.t_goal)
+        self.planned_cost += best[3]
+        return native_action(env, best[1], best[2])
+
+
+class _ReplayPolicy(Policy):
+    """Replays a plan (modes and segment end times) computed at reset."""
+
+    def _set_plan(self, modes: list[str], ends: list[float], env) -> None:
+        self._modes = list(modes)
+        self._ends = list(ends)
+        self._j = 0
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        if self._j >= len(self._modes):  # no plan (or it ran out): all-rolling to the goal
+            return native_action(env, _rolling_or_first(env), env.task.t_goal)
+        mode, t_next = self._modes[self._j], self._ends[self._j]
+        self._j += 1
+        return native_action(env, mode, max(t_next, env.t + env.min_segment))
+
+
+def _rolling_or_first(env) -> ContactMode:
+    """All-rolling if ``action_masks()`` allows it, else the first allowed mode."""
+    mask = env.action_masks()
+    mode = all_rolling(env.mode.contacts)
+    return mode if mask[mode_index(mode)] else _decode(int(np.flatnonzero(mask)[0]), env)
+
+
+class PlannerPolicy(_ReplayPolicy):
+    """The paper's randomized planner (section 4.2) run once at reset, then replayed.
+
+    The planner runs on ``env.task`` from ``theta0 = env.grasp.theta`` with the environment's
+    ``min_segment`` and solver settings; its chosen modes (canonical, requested per segment) and
+    switching times are then replayed through :func:`native_action`. If it found no plan, the
+    policy falls back to all-rolling to ``t_goal`` (the episode is then expected to fail).
+
+    Args:
+        it_max: Generations of subgoals (the paper's ``it_max``).
+        seed: The planner's seed.
+        **planner_kwargs: Further :class:`~baselines.planner.RandomizedPlanner` arguments
+            (``retries``, ``max_branching``, ``switch_time_distribution``, ...).
+
+    Attributes:
+        result: The last :class:`~baselines.planner.PlannerResult` (None before a reset).
+    """
+
+    name = "planner"
+
+    def __init__(self, it_max: int = 2, seed: int = 0, **planner_kwargs) -> None:
+        super().__init__()
+        self.it_max = _check_int("it_max", it_max, 1)
+        self.seed = _check_int("seed", seed, 0)
+        allowed = set(inspect.signature(RandomizedPlanner).parameters) - {
+            "task",
+            "theta0",
+            "it_max",
+            "seed",
+        }
+        unknown = set(planner_kwargs) - allowed
+        if unknown:
+            raise ValueError(
+                f"unknown planner arguments {sorted(unknown)}; allowed: {sorted(allowed)}"
+            )
+        self.planner_kwargs = dict(planner_kwargs)
+        self.result: PlannerResult | None = None
+
+    def reset(self, env) -> None:
+        kwargs = {"min_segment": env.min_segment, "settings": env.solver_settings}
+        kwargs.update(self.planner_kwargs)
+        planner = RandomizedPlanner(
+            env.task, it_max=self.it_max, seed=self.seed, theta0=env.grasp.theta, **kwargs
+        )
+        self.result = planner.plan()
+        self.n_evaluations = self.result.n_evaluations
+        self.planned_cost = self.result.cost if self.result.found else None
+        ends = [*self.result.switch_times, env.task.t_goal] if self.result.found else []
+        self._set_plan(self.result.modes, ends, env)
+
+
+@dataclass
+class ExhaustiveResult:
+    """Outcome of :func:`exhaustive_search`.
+
+    Attributes:
+        found: Whether some sequence reached ``t_goal``.
+        modes: Requested canonical mode per segment of the cheapest sequence.
+        end_modes: Mode at each segment's end (after contact events).
+        switch_times: Its switching times (``t_goal`` excluded), on the grid.
+        cost: Its planned cost, eq. 31 (``inf`` when none was found).
+        segment_costs: Cost per segment.
+        grid: The grid step [s].
+        n_evaluations: :func:`wag_gym.solve_segment` calls.
+        n_prechecks: :func:`wag_gym.check_feasibility` calls (once per prefix and mode).
+        n_precheck_rejects: Modes the pre-check rejected (for every end time at once).
+        n_feasible_prefixes: Feasible partial sequences reached (tree nodes, root excluded).
+        n_pruned_by_bound: Feasible segments dropped because the prefix cost already reached the
+            best complete cost.
+        complete: False when ``max_evaluations`` stopped the search (then ``cost`` is only an
+            upper bound of the grid optimum).
+        wall_time: Wall time of the search [s].
+        plan: The cheapest sequence's segments joined (None if none was found).
+    """
+
+    found: bool
+    modes: list[str]
+    end_modes: list[str]
+    switch_times: list[float]
+    cost: float
+    segment_costs: list[float]
+    grid: float
+    n_evaluations: int
+    n_prechecks: int
+    n_precheck_rejects: int
+    n_feasible_prefixes: int
+    n_pruned_by_bound: int
+    complete: bool
+    wall_time: float
+    plan: PlanResult | None = field(default=None, repr=False)
+
+    def summary(self) -> dict:
+        """JSON-serialisable fields (no arrays)."""
+        return {
+            "found": self.found,
+            "modes": list(self.modes),
+            "end_modes": list(self.end_modes),
+            "switch_times": list(self.switch_times),
+            "cost": self.cost if self.found else None,
+            "segment_costs": list(self.segment_costs),
+            "grid": self.grid,
+            "n_evaluations": self.n_evaluations,
+            "n_prechecks": self.n_prechecks,
+            "n_precheck_rejects": self.n_precheck_rejects,
+            "n_feasible_prefixes": self.n_feasible_prefixes,
+            "n_pruned_by_bound": self.n_pruned_by_bound,
+            "complete": self.complete,
+            "wall_time": self.wall_time,
+        }
+
+
+def exhaustive_search(
+    task: TaskParams,
+    theta0: np.ndarray,
+    grid: float = TIME_GRID,
+    min_segment: float = 0.1,
+    max_segments: int = 10,
+    torque_limit: float = math.inf,
+    settings: SolverSettings | None = None,
+    forces: bool = True,
+    max_evaluations: int | None = 200_000,
+) -> ExhaustiveResult:
+    """The cheapest mode sequence with switching times on a grid (exact branch and bound).
+
+    Segments start and end on the grid points ``k grid`` (``k = 0 .. t_goal / grid``), the object
+    follows the rest-to-rest segments of eq. 29-30 between the nominal poses there, and the hand
+    state carries over (contacts never break). From every feasible prefix (a partial sequence
+    ending at ``k grid``) each mode of the contacts present that satisfies the counting
+    conditions (22)-(23) is tried, pre-checked once with :func:`wag_gym.check_feasibility`
+    (22)-(28) and, with ``forces``, eq. 32 at rest (as the environment does at ``t_j``), then
+    solved to every later grid point, longest first. A failing segment prunes all its
+    extensions; each feasible prefix's end state is computed once and shared by all its
+    extensions (depth-first, so the memory is one state per level). Since every segment cost is
+    >= 0, a prefix whose cost already reaches the best complete cost is dropped: the result is
+    the exact optimum of eq. 31 over all sequences on the grid (unless ``max_evaluations``
+    stops the search: ``complete=False``). Ties keep the first found.
+
+    Args:
+        task: Task parameters.
+        theta0: Initial joint angles (the grasp).
+        grid: Grid step [s]; must divide ``t_goal`` and be >= ``min_segment``.
+        min_segment: Shortest segment allowed [s] (the environment's).
+        max_segments: Most segments (the environment's ``max_decisions``).
+        torque_limit: Segments with a planned torque above it are infeasible [N m].
+        settings: Solver settings.
+        forces: Include eq. 32 at rest in the pre-check (the environment's ``mask_forces``).
+        max_evaluations: Budget of :func:`wag_gym.solve_segment` calls (None: unbounded).
+
+    Returns:
+        The :class:`ExhaustiveResult`.
+
+    Raises:
+        ValueError: for a grid that does not divide ``t_goal`` or is shorter than
+            ``min_segment``, or bad counts.
+    """
+    start = time.perf_counter()
+    grid = _check_grid("grid", grid, task.t_goal)
+    if grid < min_segment - 1e-12:
+        raise ValueError(f"grid={grid} must be >= min_segment={min_segment}")
+    max_segments = _check_int("max_segments", max_segments, 1)
+    if max_evaluations is not None:
+        max_evaluations = _check_int("max_evaluations", max_evaluations, 1)
+    settings = settings or SolverSettings()
+    n = int(round(task.t_goal / grid))
+    times = [task.t_goal if k == n else round(k * grid, 12) for k in range(n + 1)]
+    stats = dict.fromkeys(("evals", "pre", "rej", "prefixes", "bound"), 0)
+    best: dict = {"cost": math.inf, "path": None}
+    stopped = False
+    mode_lists: dict[tuple[int, ...], list[ContactMode]] = {}
+
+    def candidates(contacts: tuple[int, ...]) -> list[ContactMode]:
+        if contacts not in mode_lists:
+            mode_lists[contacts] = [
+                m for m in modes_for_contacts(contacts) if counting_condition(m.codes) == 0
+            ]
+        return mode_lists[contacts]
+
+    def expand(k: int, theta, theta_dot, contacts, cost: float, path: list) -> None:
+        nonlocal stopped
+        q = nominal_pose(task.q_start, task.q_goal, task.t_goal, times[k])
+        last = len(path) + 1 >= max_segments  # the final decision must reach t_goal
+        for mode in candidates(contacts):
+            stats["pre"] += 1
+            report = check_feasibility(
+                task, q, theta, mode, theta_dot=theta_dot, settings=settings, forces=forces
+            )
+            if not report.feasible:
+                stats["rej"] += 1
+                continue
+            for kk in range(n, k, -1):
+                if last and kk != n:
+                    break
+                if max_evaluations is not None and stats["evals"] >= max_evaluations:
+                    stopped = True
+                    return
+                stats["evals"] += 1
+                seg = solve_segment(
+                    task,
+                    mode,
+                    times[k],
+                    times[kk],
+                    theta,
+                    theta_dot,
+                    settings,
+                    segment_index=len(path),
+                )
+                if not segment_ok(seg, torque_limit):
+                    continue
+                total = cost + seg.cost
+                if total >= best["cost"]:
+                    stats["bound"] += 1
+                    continue
+                stats["prefixes"] += 1
+                step = [*path, (str(mode), seg.modes[-1], kk, seg)]
+                if kk == n:
+                    best["cost"], best["path"] = total, step
+                else:
+                    end = ContactMode(seg.modes[-1])
+                    expand(kk, seg.theta[-1], seg.theta_dot[-1], end.contacts, total, step)
+                    if stopped:
+                        return
+
+    theta0 = np.asarray(theta0, dtype=float)
+    expand(0, theta0, np.zeros(4), tuple(task.initial_contacts), 0.0, [])
+    path = best["path"] or []
+    plan = None
+    if path:
+        from wag_gym.mechanics.inverse import concatenate_results
+
+        plan = concatenate_results(
+            [p[3] for p in path],
+            tuple(p[0] for p in path),
+            tuple(times[p[2]] for p in path[:-1]),
+        )
+    return ExhaustiveResult(
+        found=bool(path),
+        modes=[p[0] for p in path],
+        end_modes=[p[1] for p in path],
+        switch_times=[times[p[2]] for p in path[:-1]],
+        cost=best["cost"],
+        segment_costs=[p[3].cost for p in path],
+        grid=grid,
+        n_evaluations=stats["evals"],
+        n_prechecks=stats["pre"],
+        n_precheck_rejects=stats["rej"],
+        n_feasible_prefixes=stats["prefixes"],
+        n_pruned_by_bound=stats["bound"],
+        complete=not stopped,
+        wall_time=time.perf_counter() - start,
+        plan=plan,
+    )
+
+
+class ExhaustivePolicy(_ReplayPolicy):
+    """The cheapest mode sequence on a time grid (:func:`exhaustive_search`), replayed.
+
+    Args:
+        grid: Grid step [s] (default 0.25 s: 8 slots on the 2 s task).
+        max_evaluations: Budget of inverse-problem evaluations per task (None: unbounded).
+
+    Attributes:
+        result: The last :class:`ExhaustiveResult` (None before a reset).
+    """
+
+    name = "exhaustive"
+
+    def __init__(self, grid: float = TIME_GRID, max_evaluations: int | None = 200_000) -> None:
+        super().__init__()
+        self.grid = _check_grid("grid", grid)
+        self.max_evaluations = (
+            None if max_evaluations is None else _check_int("max_evaluations", max_evaluations, 1)
+        )
+        self.result: ExhaustiveResult | None = None
+
+    def reset(self, env) -> None:
+        self.result = exhaustive_search(
+            env.task,
+            env.grasp.theta,
+            grid=self.grid,
+            min_segment=env.min_segment,
+            max_segments=env.max_decisions,
+            torque_limit=env.torque_limit,
+            settings=env.solver_settings,
+            forces=env.mask_forces,
+            max_evaluations=self.max_evaluations,
+        )
+        self.n_evaluations = self.result.n_evaluations
+        self.planned_cost = self.result.cost if self.result.found else None
+        ends = [*self.result.switch_times, env.task.t_goal] if self.result.found else []
+        self._set_plan(self.result.modes, ends, env)
+
+
+#: Policy kinds by name (the ``kind`` of a run_all config entry).
+POLICY_KINDS: dict[str, type[Policy]] = {
+    "random": RandomPolicy,
+    "fixed": FixedPolicy,
+    "greedy": GreedyPolicy,
+    "planner": PlannerPolicy,
+    "exhaustive": ExhaustivePolicy,
+}
+
+
+def make_policy(kind: str, name: str | None = None, **params) -> Policy:
+    """Build a baseline by kind (:data:`POLICY_KINDS`) with its parameters.
+
+    Args:
+        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``.
+        name: Name shown in tables (default the kind).
+        **params: Constructor arguments of the policy class.
+
+    Returns:
+        The policy.
+
+    Raises:
+        ValueError: for an unknown kind or parameter.
+    """
+    if kind not in POLICY_KINDS:
+        raise ValueError(f"unknown baseline kind {kind!r}: expected one of {sorted(POLICY_KINDS)}")
+    cls = POLICY_KINDS[kind]
+    try:
+        policy = cls(**params)
+    except TypeError as exc:
+        raise ValueError(f"bad parameters {sorted(params)} for baseline {kind!r}: {exc}") from None
+    if name is not None:
+        policy.name = str(name)
+    return policy
