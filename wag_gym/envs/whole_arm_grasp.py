@@ -143,7 +143,9 @@ class WholeArmGraspEnv(gym.Env):
       draws.
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
-      links orange, free links grey (the paper's fig. 11 draws them thick and thin).
+      links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
+      per decision; decisions are at least ``min_segment`` = 0.1 s of simulated time apart, so
+      ``metadata["render_fps"] = 10`` never plays faster than the physics.
 
     ## Version History
     * v0: initial version.

@@ -390,33 +390,9 @@ def _mode_after(mode: ContactMode, events: np.ndarray) -> np.ndarray:
 
 
 def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
-    (
-        n,
-        T,
-        Q,
-        QD,
-        QDD,
-        TH,
-        THD,
-        THDD,
-        TAU,
-        FN,
-        FT,
-        VT,
-        GAP,
-        SPOS,
-        BETA,
-        SV,
-        MINOR,
-        MODES,
-        fail,
-        events,
-        n_events,
-    ) = out
-    arrays = dict(
-        zip(_ARRAYS, (T, Q, QD, QDD, TH, THD, THDD, TAU, FN, FT, VT, GAP, SPOS, BETA, SV, MINOR))
-    )
-    arrays = {k: v[:n].copy() for k, v in arrays.items()}
+    """Wrap the kernel's output tuple: ``(n, <16 per-instant arrays>, MODES, fail, events, n)``."""
+    n, MODES, fail, events, n_events = out[0], out[17], out[18], out[19], out[20]
+    arrays = {k: v[:n].copy() for k, v in zip(_ARRAYS, out[1:17], strict=True)}
     modes = _mode_strings(MODES[:n])
     evs = []
     for e in events[:n_events]:
