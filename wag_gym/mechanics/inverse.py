@@ -422,6 +422,15 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
             condition=describe_condition(int(fail[0])),
             value=None if fail[3] == 0.0 else float(fail[3]),
         )
+        if evs and not evs[-1].admissible:
+            e = evs[-1]
+            failure = dataclasses.replace(
+                failure,
+                condition=(
+                    f"contact event: link {e.link} touched the object and the new mode "
+                    f"{e.mode_after} violates {failure.condition}"
+                ),
+            )
     cost = segment_cost(arrays["t"], arrays["tau"])
     return PlanResult(
         **arrays,
