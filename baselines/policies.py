@@ -332,7 +332,10 @@ class PlannerPolicy(_ReplayPolicy):
     The planner runs on ``env.task`` from ``theta0 = env.grasp.theta`` with the environment's
     ``min_segment`` and solver settings; its chosen modes (canonical, requested per segment) and
     switching times are then replayed through :func:`native_action`. If it found no plan, the
-    policy falls back to all-rolling to ``t_goal`` (the episode is then expected to fail).
+    policy falls back to all-rolling to ``t_goal`` (the episode is then expected to fail). A plan
+    of more than ``env.max_decisions`` segments cannot be replayed as planned (the environment
+    makes the last decision run to ``t_goal``); with the defaults (``min_segment`` 0.1 s,
+    ``max_decisions`` 10) the planner's chosen plans had at most 7 segments in the benchmark.
 
     Args:
         it_max: Generations of subgoals (the paper's ``it_max``).

@@ -13,8 +13,12 @@ link radius        [5, 12] mm
 =================  ====================================================================
 
 everything else as in the paper's task. A draw is kept when :func:`wag_gym.grasp.initial_grasp`
-finds an initial grasp for it (second links touching, statically holdable with margin); otherwise
-it is redrawn (at most ``max_tries`` times). Tasks are a pure function of the seed.
+finds an initial grasp for it (second links touching, statically holdable with margin) *and* the
+all-rolling plan from that grasp reaches the goal (``Grasp.rolling_reach == t_goal``), so every
+task of the family has at least one feasible plan; otherwise it is redrawn (at most
+``max_tries`` times). Without the second condition about a quarter of the draws are unsolvable:
+a first link touches the object while its finger rolls, and no mode sequence avoids it (the
+baselines' exhaustive search found none). Tasks are a pure function of the seed.
 """
 
 from __future__ import annotations
@@ -61,7 +65,7 @@ def _draw(rng: np.random.Generator) -> TaskParams:
     )
 
 
-def sample_task(rng: np.random.Generator, max_tries: int = 20) -> tuple[TaskParams, Grasp]:
+def sample_task(rng: np.random.Generator, max_tries: int = 50) -> tuple[TaskParams, Grasp]:
     """Draw a task of the family and its initial grasp.
 
     Args:
@@ -78,9 +82,13 @@ def sample_task(rng: np.random.Generator, max_tries: int = 20) -> tuple[TaskPara
     for _ in range(max_tries):
         task = _draw(rng)
         try:
-            return task, initial_grasp(task)
+            grasp = initial_grasp(task)
         except ValueError as exc:
             reason = str(exc)
+            continue
+        if grasp.rolling_reach >= task.t_goal:
+            return task, grasp
+        reason = f"the all-rolling plan stops at t={grasp.rolling_reach:.3f} s"
     raise RuntimeError(
         f"no task of the family admitted an initial grasp in {max_tries} draws: {reason}"
     )

@@ -1,0 +1,106 @@
+"""Plan with the paper's randomized planner and replay the plan in PyBullet, from the shell.
+
+``python -m baselines.plan --it-max 2 --seed 0 [--task default|random:N] [--physics pybullet]
+[--out DIR]``
+
+Runs :class:`~baselines.planner.RandomizedPlanner` (section 4.2) on the task, replays its chosen
+modes and switching times through ``WholeArmGrasp-v0`` (:class:`baselines.policies.PlannerPolicy`
+and the harness) and prints the chosen mode sequence (canonical strings), the switching times,
+the planned cost (eq. 31, model) and the executed cost (the torques applied in PyBullet), the
+success and the failure if any. With ``--out`` it also writes the transition graph, snapshots and
+force figures (:func:`baselines.figures.episode_figures`) and ``trajectory.csv``
+(``env.export_trajectory``). ``--task random:N`` is task ``N`` of the randomized family. Bad
+arguments print a one-line error and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+from baselines.figures import episode_figures
+from baselines.harness import evaluate
+from baselines.policies import PlannerPolicy
+
+__all__ = ["parse_task", "main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage dump: the caller prints it
+        raise ValueError(message)
+
+
+def parse_task(spec: str) -> int | None:
+    """``"default"`` -> None, ``"random:N"`` -> ``N``.
+
+    Raises:
+        ValueError: for any other form or a negative ``N``.
+    """
+    if spec == "default":
+        return None
+    m = re.fullmatch(r"random:(\d+)", spec.strip())
+    if not m:
+        raise ValueError(f"--task {spec!r}: expected 'default' or 'random:N' with N >= 0")
+    return int(m.group(1))
+
+
+def _positive(name: str, minimum: int):
+    def conv(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{name} must be >= {minimum}, got {value}")
+        return value
+
+    return conv
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point; returns the exit status (2 for bad arguments)."""
+    parser = _Parser(prog="python -m baselines.plan", description=__doc__.splitlines()[0])
+    parser.add_argument("--it-max", type=_positive("--it-max", 1), default=2)
+    parser.add_argument("--seed", type=_positive("--seed", 0), default=0)
+    parser.add_argument("--task", default="default", help="'default' or 'random:N'")
+    parser.add_argument("--physics", choices=("pybullet", "model"), default="pybullet")
+    parser.add_argument("--out", default=None, help="directory for figures and trajectory.csv")
+    try:
+        args = parser.parse_args(argv)
+        task_seed = parse_task(args.task)
+        if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+            raise ValueError(f"--out {args.out!r} exists and is not a directory")
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    policy = PlannerPolicy(it_max=args.it_max, seed=args.seed)
+    written = []
+
+    def draw(env, record) -> None:
+        if args.out is not None:
+            label = f"task {args.task}, it_max = {args.it_max}, seed {args.seed}"
+            written.extend(episode_figures(env, policy.result, args.out, label))
+
+    [record] = evaluate(
+        policy, "WholeArmGrasp-v0", [task_seed], physics=args.physics, on_episode=draw
+    )
+    res = policy.result
+    print(f"task: {args.task}  planner: it_max={args.it_max} seed={args.seed}")
+    if not res.found:
+        print(f"planner found no plan ({res.n_evaluations} evaluations); failures: {res.failures}")
+    print(f"modes: {' '.join(res.modes) if res.found else '-'}")
+    print(f"switch_times: {' '.join(f'{t:.3f}' for t in res.switch_times) or '-'}")
+    print(f"planned_cost: {res.cost:.4f}" if res.found else "planned_cost: -")
+    print(f"executed_modes: {' '.join(record.modes)}")
+    print(f"executed_cost ({record.physics}): {record.cost:.4f}")
+    print(f"success: {record.success}" + (f"  failure: {record.failure}" if record.failure else ""))
+    print(f"evaluations: {res.n_evaluations}  planning wall time: {res.wall_time:.3f} s")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,245 @@
+"""agents: smoke training of every algorithm, reload + deterministic evaluation, resume, CLI errors.
+
+Everything runs with physics="model", DummyVecEnv and a few hundred steps, so the whole module
+takes well under a minute and a half.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents import common, train
+from agents.callbacks import EVAL_COLUMNS
+
+# Small rollouts / early learning so that a few hundred steps exercise the updates.
+FAST = {
+    "ppo": ["n_steps=64", "batch_size=64", "n_epochs=2"],
+    "a2c": ["n_steps=8"],
+    "sac": ["learning_starts=64", "batch_size=32", "buffer_size=2000"],
+    "dqn": ["learning_starts=64", "batch_size=32", "buffer_size=2000", "target_update_interval=64"],
+    "maskable_ppo": ["n_steps=64", "batch_size=64", "n_epochs=2"],
+}
+ENV_OF = {
+    "ppo": "WholeArmGraspBox-v0",
+    "a2c": "WholeArmGraspBox-v0",
+    "sac": "WholeArmGraspBox-v0",
+    "dqn": "WholeArmGraspDiscrete-v0",
+    "maskable_ppo": "WholeArmGraspDiscrete-v0",
+}
+
+
+def _argv(algo: str, out: Path, steps: int = 256, env_id: str | None = None, sets=()) -> list:
+    argv = [
+        "--algo", algo,
+        "--env-id", env_id or ENV_OF[algo],
+        "--timesteps", str(steps),
+        "--n-envs", "2",
+        "--seed", "0",
+        "--out", str(out),
+    ]  # fmt: skip
+    for item in [
+        "vec_env=dummy",
+        "progress_bar=false",
+        "eval.freq=128",
+        "checkpoint.freq=128",
+        *FAST[algo],
+        *sets,
+    ]:
+        argv += ["--set", item]
+    return argv
+
+
+def _rows(path: Path) -> list[dict]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.mark.parametrize("algo", list(common.ALGOS))
+def test_smoke_train_save_reload_evaluate(algo, tmp_path):
+    out = train.main(_argv(algo, tmp_path / algo))
+    for name in ("model.zip", "config.yaml", "versions.json", "progress.csv", "best_model.zip"):
+        assert (out / name).is_file(), name
+    assert sorted(p.name for p in (out / "checkpoints").glob("*.zip")) == [
+        "rl_model_128_steps.zip",
+        "rl_model_256_steps.zip",
+    ]
+    rows = _rows(out / "evaluations.csv")
+    assert tuple(rows[0]) == EVAL_COLUMNS
+    assert [int(r["timesteps"]) for r in rows] == [128, 256]
+    assert all(0.0 <= float(r["success_rate"]) <= 1.0 for r in rows)
+
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["algo"] == algo and config["num_timesteps"] == 256
+    versions = yaml.safe_load((out / "versions.json").read_text())
+    assert set(versions) >= {"python", "numpy", "torch", "sb3", "sb3-contrib", "gymnasium"}
+    assert {"pybullet", "wag_gym"} <= set(versions)
+
+    model, env, _ = common.load_run(out)
+    assert model.num_timesteps == 256
+    first = common.evaluate_model(model, env, [None, None])
+    again = common.evaluate_model(model, env, [None, None])
+    assert [r.cost for r in first] == [r.cost for r in again]
+    assert [r.success for r in first] == [r.success for r in again]
+    summary = common.eval_summary(first, env.unwrapped.reward_scale)
+    assert summary["mean_reward"] <= -0.99  # every plan costs more than 99 raw (-0.01 each)
+    assert math.isnan(summary["mean_cost"]) or summary["mean_cost"] > 99.0
+    env.close()
+
+
+def test_random_family_evaluates_held_out_tasks_deterministically(tmp_path):
+    out = train.main(
+        _argv(
+            "maskable_ppo",
+            tmp_path / "random",
+            steps=128,
+            env_id="WholeArmGraspRandomDiscrete-v0",
+            sets=["env_kwargs.task_pool=4", "eval.n_episodes=3", "checkpoint.freq=0"],
+        )
+    )
+    model, env, config = common.load_run(out)
+    seeds = common.eval_task_seeds(config["env_id"], common.run_settings(config))
+    assert seeds == [10_000, 10_001, 10_002]
+    first = [r.cost for r in common.evaluate_model(model, env, seeds)]
+    assert first == [r.cost for r in common.evaluate_model(model, env, seeds)]
+    env.close()
+
+
+def test_eval_tasks_must_be_held_out_of_the_training_pool(tmp_path, capsys):
+    argv = _argv(
+        "maskable_ppo",
+        tmp_path / "overlap",
+        env_id="WholeArmGraspRandomDiscrete-v0",
+        sets=["env_kwargs.task_pool=8", "eval.task_seed_start=3"],
+    )
+    with pytest.raises(SystemExit) as exc:
+        train.parse_args(argv)
+    assert exc.value.code == 2
+    assert "evaluation tasks must be held out" in capsys.readouterr().err
+
+
+def test_resume_continues_timesteps_and_vecnormalize(tmp_path):
+    sets = ["normalize.enabled=true"]
+    first = train.main(_argv("ppo", tmp_path / "first", sets=sets))
+    checkpoint = first / "checkpoints" / "rl_model_128_steps.zip"
+    assert common.sibling_path(checkpoint, "vecnormalize").is_file()
+    assert (first / "vecnormalize.pkl").is_file()
+
+    resumed = train.main(
+        [*_argv("ppo", tmp_path / "resumed", steps=128, sets=sets), "--resume", str(checkpoint)]
+    )
+    config = yaml.safe_load((resumed / "config.yaml").read_text())
+    assert config["num_timesteps"] == 256 and config["resumed_from"] == str(checkpoint)
+    assert [int(r["timesteps"]) for r in _rows(resumed / "evaluations.csv")] == [256]
+    model, env, _ = common.load_run(resumed)
+    assert model.num_timesteps == 256
+    # the statistics continued from the checkpoint's (~130 samples) instead of starting afresh
+    with (resumed / "vecnormalize.pkl").open("rb") as fh:
+        assert pickle.load(fh).obs_rms.count > 200
+    env.close()
+
+
+def test_off_policy_resume_loads_the_replay_buffer(tmp_path):
+    sets = ["checkpoint.save_replay_buffer=true"]
+    first = train.main(_argv("dqn", tmp_path / "first", sets=sets))
+    checkpoint = first / "checkpoints" / "rl_model_256_steps.zip"
+    assert common.sibling_path(checkpoint, "replay_buffer").is_file()
+    resumed = train.main(
+        [*_argv("dqn", tmp_path / "resumed", steps=128, sets=sets), "--resume", str(checkpoint)]
+    )
+    model = common.load_model(common.ALGOS["dqn"], resumed / "model.zip")
+    assert model.num_timesteps == 384
+    # 127 transitions per env at the checkpoint (saved before the last step's is stored) + 64
+    assert model.replay_buffer.size() == 127 + 64
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--algo", "td3", "--env-id", "WholeArmGraspBox-v0"], "unknown algo 'td3'"),
+        (
+            ["--algo", "sac", "--env-id", "WholeArmGraspDiscrete-v0"],
+            "algo sac cannot train on 'WholeArmGraspDiscrete-v0'; allowed env ids: "
+            "WholeArmGraspBox-v0, WholeArmGraspRandomBox-v0",
+        ),
+        (
+            ["--algo", "maskable_ppo", "--env-id", "WholeArmGraspBox-v0"],
+            "allowed env ids: WholeArmGraspDiscrete-v0, WholeArmGraspRandomDiscrete-v0",
+        ),
+        (["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--set", "lr"], "malformed --set"),
+        (["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--set", "=1"], "malformed --set"),
+        (
+            ["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--set", "net=[64,"],
+            "not valid YAML",
+        ),
+        (
+            ["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--set", "learnin_rate=1"],
+            "unknown hyperparameter(s) ['learnin_rate'] for PPO",
+        ),
+        (
+            ["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--set", "eval.freq=often"],
+            "eval.freq must be of type int",
+        ),
+        (["--algo", "ppo", "--env-id", "WholeArmGraspBox-v0", "--n-envs", "0"], ">= 1"),
+    ],
+)
+def test_bad_cli_args_exit_with_one_line(argv, expected, capsys):
+    with pytest.raises(SystemExit) as exc:
+        train.parse_args([*argv, "--timesteps", "100"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("python -m agents.train: error: "), err
+    assert expected in err
+
+
+def test_cli_exit_status_in_a_subprocess():
+    out = subprocess.run(
+        [sys.executable, "-m", "agents.train", *"--algo nope --env-id X --timesteps 1".split()],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=Path(__file__).resolve().parents[1],
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "python -m agents.train: error: unknown algo 'nope'; choose one of "
+        "ppo, a2c, sac, dqn, maskable_ppo"
+    ]
+
+
+def test_config_layers_and_overrides():
+    overrides = common.parse_overrides(
+        ["learning_rate=1e-3", "eval.freq=500", "policy_kwargs.net_arch=[32, 32]", "x.y=true"]
+    )
+    assert overrides[0] == ("learning_rate", 1e-3)
+    config = common.resolve_config("maskable_ppo", "wag_gym:WholeArmGraspRandomDiscrete-v0")
+    assert config["env_kwargs"] == {"physics": "model", "task_pool": 64}  # default <- section
+    config = common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", None, overrides)
+    assert config["learning_rate"] == 1e-3 and config["eval"]["freq"] == 500
+    assert config["eval"]["n_episodes"] == 10  # siblings of an overridden key are kept
+    assert config["policy_kwargs"]["net_arch"] == [32, 32] and config["x"] == {"y": True}
+
+
+@pytest.mark.parametrize("algo", list(common.ALGOS))
+def test_committed_configs_resolve_for_every_allowed_id(algo):
+    spec = common.ALGOS[algo]
+    for env_id in spec.env_ids:
+        settings, hyper = common.split_config(spec, common.resolve_config(algo, env_id))
+        assert settings.env_kwargs["physics"] == "model" and "learning_rate" in hyper
+
+
+def test_config_file_sections_must_be_env_ids(tmp_path):
+    path = tmp_path / "custom.yaml"
+    path.write_text("default:\n  learning_rate: 1.0e-4\nWholeArmGraspDiscrete-v0:\n  n_steps: 32\n")
+    config = common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
+    assert config == {"learning_rate": 1e-4, "n_steps": 32}
+    path.write_text("default: {}\nWholeArmGraspDiscrete: {}\n")
+    with pytest.raises(common.UsageError, match="not 'default' or env ids"):
+        common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
