@@ -7,6 +7,7 @@ takes well under a minute and a half.
 from __future__ import annotations
 
 import csv
+import json
 import math
 import pickle
 import subprocess
@@ -243,3 +244,37 @@ def test_config_file_sections_must_be_env_ids(tmp_path):
     path.write_text("default: {}\nWholeArmGraspDiscrete: {}\n")
     with pytest.raises(common.UsageError, match="not 'default' or env ids"):
         common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
+
+
+def test_evaluate_cli_runs_agents_and_baselines_through_one_harness(tmp_path, capsys):
+    from agents import evaluate as ev
+
+    run = train.main(_argv("maskable_ppo", tmp_path / "run", steps=128))
+    capsys.readouterr()
+    assert ev.main(["--policy", str(run), "--physics", "model", "--out", str(tmp_path / "a")]) == 0
+    agent = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert agent["env_id"] == "WholeArmGraspDiscrete-v0" and agent["n_episodes"] == 1
+    argv = [
+        "--policy",
+        "fixed",
+        "--seeds",
+        "0",
+        "1",
+        "--physics",
+        "model",
+        "--out",
+        str(tmp_path / "b"),
+    ]
+    assert ev.main(argv) == 0
+    fixed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert fixed["n_episodes"] == 2 and fixed["success_rate"] == 1.0
+    rows = _rows(tmp_path / "b" / "records.csv")
+    assert len(rows) == 2 and float(rows[0]["cost"]) > 0
+    # the same harness gives the same record for the same policy and task
+    assert ev.main(argv[:-2]) == 0
+    assert (
+        json.loads(capsys.readouterr().out.strip().splitlines()[-1])["cost_mean"]
+        == fixed["cost_mean"]
+    )
+    assert ev.main(["--policy", "nope"]) == 2
+    assert "not a training run" in capsys.readouterr().err
