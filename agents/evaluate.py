@@ -24,7 +24,9 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from baselines.harness import SB3Policy, evaluate, summarize, write_records_csv, write_summary_json
+import yaml
+
+from baselines.harness import evaluate, summarize, write_records_csv, write_summary_json
 from baselines.policies import POLICY_KINDS, make_policy
 
 __all__ = ["load_policy", "main"]
@@ -43,17 +45,14 @@ def load_policy(spec: str, policy_seed: int = 0):
     if path.suffix == ".zip" and path.is_file():
         path = path.parent
     if (path / "model.zip").is_file() and (path / "config.yaml").is_file():
-        from agents.common import load_run
-
-        model, env, config = load_run(path)
-        env.close()
-        return SB3Policy(model, name=f"{config['algo']}:{path.name}"), config["env_id"]
-    if spec in POLICY_KINDS:
+        env_id = yaml.safe_load((path / "config.yaml").read_text())["env_id"]
+        return make_policy("agent", name=path.name, run=str(path)), env_id
+    if spec in POLICY_KINDS and spec != "agent":
         params = {"seed": policy_seed} if spec in ("random", "planner") else {}
         return make_policy(spec, **params), "WholeArmGrasp-v0"
     raise ValueError(
         f"--policy {spec!r}: not a training run (a directory with model.zip and config.yaml) "
-        f"nor a baseline kind {sorted(POLICY_KINDS)}"
+        f"nor a baseline kind {sorted(set(POLICY_KINDS) - {'agent'})}"
     )
 
 

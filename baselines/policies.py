@@ -49,6 +49,7 @@ from __future__ import annotations
 import inspect
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -622,12 +623,27 @@ class ExhaustivePolicy(_ReplayPolicy):
 
 
 #: Policy kinds by name (the ``kind`` of a run_all config entry).
-POLICY_KINDS: dict[str, type[Policy]] = {
+def agent_policy(run: str, deterministic: bool = True):
+    """A trained agent (a ``python -m agents.train`` run directory) as a harness policy.
+
+    The model acts in its training encoding; :class:`baselines.harness.SB3Policy` decodes it for
+    the native environment, so agents and baselines share one environment and one harness.
+    """
+    from agents.common import load_run  # agents builds on baselines: import here, not above
+    from baselines.harness import SB3Policy
+
+    model, env, config = load_run(run)
+    env.close()
+    return SB3Policy(model, deterministic=deterministic, name=f"{config['algo']}")
+
+
+POLICY_KINDS: dict[str, Callable[..., Policy]] = {
     "random": RandomPolicy,
     "fixed": FixedPolicy,
     "greedy": GreedyPolicy,
     "planner": PlannerPolicy,
     "exhaustive": ExhaustivePolicy,
+    "agent": agent_policy,
 }
 
 
@@ -635,7 +651,8 @@ def make_policy(kind: str, name: str | None = None, **params) -> Policy:
     """Build a baseline by kind (:data:`POLICY_KINDS`) with its parameters.
 
     Args:
-        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``.
+        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``, ``agent``
+            (a trained run: ``params = {"run": DIR}``).
         name: Name shown in tables (default the kind).
         **params: Constructor arguments of the policy class.
 

@@ -278,3 +278,14 @@ def test_evaluate_cli_runs_agents_and_baselines_through_one_harness(tmp_path, ca
     )
     assert ev.main(["--policy", "nope"]) == 2
     assert "not a training run" in capsys.readouterr().err
+
+
+def test_benchmark_quick_evaluates_baselines_and_the_pretrained_agent(tmp_path):
+    from agents import benchmark
+
+    assert benchmark.main(["--quick", "--out", str(tmp_path)]) == 0
+    rows = _rows(tmp_path / "table.csv")
+    names = {r["baseline"] for r in rows}
+    assert {"maskable_ppo", "planner-10", "exhaustive"} <= names
+    agent = [r for r in rows if r["baseline"] == "maskable_ppo" and r["task_set"] == "default"]
+    assert len(agent) == 1 and float(agent[0]["success_rate"]) == 1.0

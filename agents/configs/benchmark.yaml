@@ -1,0 +1,44 @@
+# The benchmark of WholeArmGrasp-v0 (python -m agents.benchmark, the README's main job).
+#
+# The baselines of baselines/configs/default.yaml and the shipped pretrained agents
+# (agents/pretrained/, kind `agent`) run through the same harness (baselines/harness.py) on the
+# default task (the paper's) and on the seeded tasks of the randomized family; costs are the
+# executed torque costs (eq. 31) in PyBullet. Entries with `seeds` run once per seed.
+
+env: WholeArmGrasp-v0
+physics: pybullet
+env_kwargs: {}
+
+# task seeds of the randomized family (wag_gym.envs.tasks.seeded_task): 0..19
+task_seeds: {start: 0, stop: 20}
+
+baselines:
+  - {name: random, kind: random, seeds: [0, 1, 2, 3, 4]}
+  - {name: fixed, kind: fixed, params: {n_segments: 1}}
+  - {name: fixed-4, kind: fixed, params: {n_segments: 4}}
+  - {name: greedy, kind: greedy, params: {grid: 0.25, horizons: [1, 2, 4]}}
+  - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2, 3, 4]}
+  - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2, 3, 4]}
+  - {name: exhaustive, kind: exhaustive, params: {grid: 0.25}}
+  # trained on the default task only (WholeArmGraspDiscrete-v0, physics="model", 12k steps)
+  - {name: maskable_ppo, kind: agent,
+     params: {run: agents/pretrained/maskable_ppo-WholeArmGraspDiscrete-v0-s0}}
+
+# the baseline the others are compared against (cost ratio on the tasks both solve)
+reference: exhaustive
+
+# figures (a)-(c) for the default task: the planner run drawn (the paper's it_max = 2)
+figures:
+  planner: {it_max: 2, seed: 3}
+
+
+# --quick: a tiny run for the tests
+quick:
+  task_seeds: [0, 1]
+  max_seeds: 1
+  params:
+    planner: {it_max: 1}
+    exhaustive: {grid: 0.5}
+    greedy: {grid: 0.5, horizons: [1]}
+  figures:
+    planner: {it_max: 1, seed: 3}
