@@ -14,7 +14,6 @@ task under ``--out``. It reuses :func:`baselines.run_all.run` (the paper reprodu
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 from baselines import run_all
@@ -23,20 +22,12 @@ DEFAULT_CONFIG = "agents/configs/benchmark.yaml"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m agents.benchmark", description=__doc__.split("\n\n")[0]
-    )
-    parser.add_argument("--config", default=DEFAULT_CONFIG)
-    parser.add_argument("--out", default="results/benchmark")
-    parser.add_argument("--quick", action="store_true", help="tiny budgets (for the tests)")
-    args = parser.parse_args(argv)
-    try:
-        result = run_all.run(args.config, args.out, quick=args.quick, with_paper=False)
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"wrote {args.out}/table.md ({result['meta']['run_time']:.1f} s)")
-    return 0
+    """``baselines.run_all`` with the benchmark's config and output, without the paper part.
+
+    Accepts ``run_all``'s options (``--config``, ``--out``, ``--quick``); given ones win.
+    """
+    defaults = ["--config", DEFAULT_CONFIG, "--out", "results/benchmark", "--no-paper"]
+    return run_all.main(defaults + list(sys.argv[1:] if argv is None else argv))
 
 
 if __name__ == "__main__":
