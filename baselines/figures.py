@@ -43,6 +43,7 @@ __all__ = [
     "snapshot_times",
     "plot_snapshots",
     "plot_forces",
+    "episode_graph",
     "episode_figures",
 ]
 
@@ -439,19 +440,58 @@ def plot_forces(
     return _save(fig, path)
 
 
-def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = "") -> list[Path]:
-    """Figures (a)-(c) and ``trajectory.csv`` of a planner episode just run in ``env``.
+def episode_graph(env) -> TransitionGraph:
+    """The mode sequence of the episode just run in ``env`` as a one-path transition graph.
 
-    Writes ``transition_graph{suffix}.png`` (the planner's graph), ``snapshots{suffix}.png`` (its
-    chosen plan re-evaluated by the model), ``forces{suffix}.png`` (the executed segments'
-    planned torques, forces and slip velocities, with the applied torques when executed in
-    PyBullet) and ``trajectory{suffix}.csv`` (``env.export_trajectory``).
+    One subgoal per executed segment (its end time, requested and final mode, joint state and
+    cost), so that a policy's chosen sequence is drawn exactly like the planner's (fig. 10).
+
+    Args:
+        env: The environment after the episode (``unwrapped.segments``).
+
+    Raises:
+        ValueError: if the episode executed no segment.
+    """
+    base = env.unwrapped
+    if not base.segments:
+        raise ValueError("the episode executed no segment: reset and step the environment first")
+    first = base.segments[0].plan
+    graph = TransitionGraph(base.task.t_goal)
+    graph.add_root(
+        first.theta[0], first.theta_dot[0], base.task.initial_contacts, float(first.t[0])
+    )
+    for seg in base.segments:
+        plan = seg.plan
+        node = graph.add_child(
+            graph.n_nodes - 1,
+            float(plan.t[-1]),
+            plan.mode_sequence[0],
+            plan.modes[-1],
+            plan.theta[-1],
+            plan.theta_dot[-1],
+            plan.cost,
+            events=[e.as_dict() for e in plan.events],
+        )
+    assert node.id == graph.n_nodes - 1
+    return graph
+
+
+def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = "") -> list[Path]:
+    """Figures (a)-(c) and ``trajectory.csv`` of an episode just run in ``env``.
+
+    Writes ``transition_graph{suffix}.png`` (the planner's graph, or with ``result=None`` the
+    episode's own mode sequence, :func:`episode_graph`), ``snapshots{suffix}.png`` (the chosen
+    plan re-evaluated by the model; with ``result=None`` the executed segments' plans),
+    ``forces{suffix}.png`` (the executed segments' planned torques, forces and slip velocities,
+    with the applied torques when executed in PyBullet) and ``trajectory{suffix}.csv``
+    (``env.export_trajectory``).
 
     Args:
         env: The environment after the episode (its ``unwrapped.segments`` are drawn).
-        result: The :class:`~baselines.planner.PlannerResult` of the episode's planner.
+        result: The :class:`~baselines.planner.PlannerResult` of the episode's planner, or None
+            for any other policy (an agent).
         out_dir: Output directory.
-        label: Text added to the titles (task, planner settings).
+        label: Text added to the titles (task, policy settings).
         suffix: Added to the file names.
 
     Returns:
@@ -461,14 +501,15 @@ def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = 
 
     base = env.unwrapped
     out_dir = Path(out_dir)
-    written = [
-        plot_transition_graph(result.graph, out_dir / f"transition_graph{suffix}.png", label)
-    ]
-    if result.plan is not None:
+    executed_plan = concatenate_results([s.plan for s in base.segments]) if base.segments else None
+    graph = result.graph if result is not None else episode_graph(env)
+    plan = result.plan if result is not None else executed_plan
+    written = [plot_transition_graph(graph, out_dir / f"transition_graph{suffix}.png", label)]
+    if plan is not None:
         written.append(
             plot_snapshots(
                 base.task,
-                result.plan,
+                plan,
                 out_dir / f"snapshots{suffix}.png",
                 title=f"Snapshots of the chosen plan ({label})",
             )
@@ -479,7 +520,7 @@ def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = 
         written.append(
             plot_forces(
                 base.task,
-                concatenate_results([s.plan for s in base.segments]),
+                executed_plan,
                 out_dir / f"forces{suffix}.png",
                 executed=executed if have else None,
                 title=f"Executed segments ({label}"

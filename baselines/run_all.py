@@ -51,7 +51,7 @@ from baselines.harness import (
 )
 from baselines.policies import POLICY_KINDS, PlannerPolicy, make_policy
 
-__all__ = ["load_config", "run", "main", "TABLE_COLUMNS"]
+__all__ = ["load_config", "run", "main", "machine_info", "TABLE_COLUMNS"]
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
 
@@ -193,7 +193,8 @@ def _fmt(v, spec: str = ".2f") -> str:
     return "-" if v is None else format(v, spec)
 
 
-def _machine() -> dict:
+def machine_info() -> dict:
+    """The machine, Python, numpy and the git commit, for the results' headers."""
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"],
@@ -216,27 +217,35 @@ def _machine() -> dict:
 
 
 def _figures(cfg: dict, out: Path) -> list[str]:
-    """Figures (a)-(c) and trajectory.csv of the configured planner run on the default task."""
+    """Figures (a)-(c) and trajectory.csv on the default task: the configured planner run, then
+    the mode sequence of every ``agent`` entry, drawn the same way."""
     p = cfg["figures"]["planner"]
-    policy = PlannerPolicy(it_max=int(p["it_max"]), seed=int(p["seed"]))
+    planner = PlannerPolicy(it_max=int(p["it_max"]), seed=int(p["seed"]))
+    runs = [(planner, f"planner it_max = {planner.it_max}, seed {planner.seed}", "_default")]
+    for e in cfg["baselines"]:
+        if e["kind"] == "agent":
+            runs.append(
+                (make_policy("agent", name=e["name"], **e["params"]), e["name"], f"_{e['name']}")
+            )
     written: list[str] = []
+    for policy, what, suffix in runs:
 
-    def draw(env, record) -> None:
-        label = (
-            f"default task, planner it_max = {policy.it_max}, seed {policy.seed}; executed cost "
-            f"{record.cost:.2f}, success {record.success}"
+        def draw(env, record, policy=policy, what=what, suffix=suffix) -> None:
+            label = (
+                f"default task, {what}; executed cost {record.cost:.2f}, success {record.success}"
+            )
+            result = policy.result if isinstance(policy, PlannerPolicy) else None
+            files = episode_figures(env, result, out / "figures", label, suffix=suffix)
+            written.extend(str(f) for f in files)
+
+        evaluate(
+            policy,
+            cfg["env"],
+            None,
+            physics=cfg["physics"],
+            env_kwargs=cfg["env_kwargs"],
+            on_episode=draw,
         )
-        files = episode_figures(env, policy.result, out / "figures", label, suffix="_default")
-        written.extend(str(f) for f in files)
-
-    evaluate(
-        policy,
-        cfg["env"],
-        None,
-        physics=cfg["physics"],
-        env_kwargs=cfg["env_kwargs"],
-        on_episode=draw,
-    )
     return written
 
 
@@ -285,12 +294,22 @@ def _table(cfg: dict, records: dict[str, list[EpisodeRecord]]) -> tuple[list[dic
     return rows, summary
 
 
+def _agent_description(run: str) -> str:
+    """What a trained run is: algorithm, training env id, seed and steps (its config.yaml)."""
+    config = yaml.safe_load((Path(run) / "config.yaml").read_text())
+    return (
+        f": {config['algo']} trained on {config['env_id']}, seed {config['seed']}, "
+        f"{config['num_timesteps']} steps"
+    )
+
+
 def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
     m = meta["machine"]
     desc = {
         e["name"]: e["kind"]
         + (f" {e['params']}" if e["params"] else "")
         + (f", seeds {e['seeds']}" if e["seeds"] is not None else "")
+        + (_agent_description(e["params"]["run"]) if e["kind"] == "agent" else "")
         for e in cfg["baselines"]
     }
     lines = [
@@ -339,8 +358,9 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
     lines += [
         "",
         "Figures of the default task in `figures/`: `transition_graph_default.png` (fig. 10), "
-        "`snapshots_default.png` (fig. 11), `forces_default.png`; per-episode records in "
-        "`records.csv`.",
+        "`snapshots_default.png` (fig. 11), `forces_default.png` of the planner; the same "
+        "`*_{name}.png` for every agent (its mode sequence as a one-path graph); per-episode "
+        "records in `records.csv`.",
         "",
     ]
     return "\n".join(lines)
@@ -402,7 +422,7 @@ def run(
     config_text = Path(cfg["path"]).read_bytes()
     meta = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "machine": _machine(),
+        "machine": machine_info(),
         "config": cfg["path"],
         "config_sha256": hashlib.sha256(config_text).hexdigest(),
         "quick": cfg["quick"],

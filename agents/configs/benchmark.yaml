@@ -20,9 +20,14 @@ baselines:
   - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2, 3, 4]}
   - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2, 3, 4]}
   - {name: exhaustive, kind: exhaustive, params: {grid: 0.25}}
-  # trained on the default task only (WholeArmGraspDiscrete-v0, physics="model", 12k steps)
-  - {name: maskable_ppo, kind: agent,
-     params: {run: agents/pretrained/maskable_ppo-WholeArmGraspDiscrete-v0-s0}}
+  # The shipped agents, one per trainable env variant: the best algorithm and seed of the --full
+  # profile (agents/configs/full.yaml, agents/full.py) on that variant, acting through the
+  # variant's own encoding on WholeArmGrasp-v0 (baselines.harness.SB3Policy).
+  - {name: agent-discrete, kind: agent, params: {run: agents/pretrained/WholeArmGraspDiscrete-v0}}
+  - {name: agent-box, kind: agent, params: {run: agents/pretrained/WholeArmGraspBox-v0}}
+  - {name: agent-random-discrete, kind: agent,
+     params: {run: agents/pretrained/WholeArmGraspRandomDiscrete-v0}}
+  - {name: agent-random-box, kind: agent, params: {run: agents/pretrained/WholeArmGraspRandomBox-v0}}
 
 # the baseline the others are compared against (cost ratio on the tasks both solve)
 reference: exhaustive

@@ -1,0 +1,434 @@
+"""The benchmark's ``--full`` profile: retrain every agent on several seeds, curves, shipped agents.
+
+    python -m agents.benchmark --full [--runs runs/full] [--curves-out results/learning_curves]
+        [--pretrained-dir agents/pretrained] [--reuse] [--quick]
+
+Reads ``agents/configs/full.yaml`` and, top to bottom:
+
+1. trains every algorithm of ``fixed`` on its fixed-task variant, once per seed, with
+   :mod:`agents.train` (outputs ``{runs}/{algo}-{env id}-s{seed}/``);
+2. ranks the algorithms of each fixed-task variant by their final evaluation (highest success
+   rate, then lowest cost, mean over the seeds) and trains the winner of the variant named by
+   each ``randomized`` entry's ``like`` on that randomized variant, once per seed;
+3. writes the learning curves into ``--curves-out``: ``curves.csv`` (every evaluation row of
+   every run), ``summary.md`` (final success and cost per algorithm, mean and spread over the
+   seeds, training time, the profile's measured duration) and ``learning_curves_{group}.png``
+   (cost of the successful evaluation episodes and success rate against environment steps and
+   against wall time; mean line, a band of one standard deviation over the seeds), with the
+   model costs of the exhaustive grid and the planner (it_max = 10) on the same evaluation tasks
+   as reference lines;
+4. copies the best seed of the best algorithm of every variant to
+   ``{pretrained-dir}/{env id}/`` (model, config, versions, logs): the agents the benchmark ships.
+
+The training evaluations use ``physics="model"`` (the configs' ``eval.physics``), so their costs
+are model (planned) costs; the benchmark table reports the executed PyBullet costs.
+``--reuse`` keeps runs whose ``model.zip`` already exists (an interrupted profile continues).
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime
+import hashlib
+import math
+import shutil
+import sys
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from tqdm import tqdm
+
+from agents import train
+from agents.callbacks import EVAL_COLUMNS
+from agents.common import (
+    ALGOS,
+    CONFIG_DIR,
+    UsageError,
+    eval_task_seeds,
+    get_algo,
+    run_settings,
+)
+
+__all__ = ["FULL_CONFIG", "CURVE_COLUMNS", "TrainJob", "load_full_config", "run_full"]
+
+FULL_CONFIG = CONFIG_DIR / "full.yaml"
+
+#: Columns of ``curves.csv``.
+CURVE_COLUMNS = ("algo", "env_id", "seed", *EVAL_COLUMNS)
+
+#: Files of a run copied into the pretrained directory (checkpoints and events are left out).
+SHIPPED_FILES = (
+    "model.zip",
+    "vecnormalize.pkl",
+    "config.yaml",
+    "versions.json",
+    "evaluations.csv",
+    "progress.csv",
+)
+
+#: Reference policies drawn on the cost panels (model costs on the evaluation tasks).
+REFERENCES = (("exhaustive", {"grid": 0.25}), ("planner", {"it_max": 10, "seed": 0}))
+
+
+@dataclass(frozen=True)
+class TrainJob:
+    """One training run of the profile.
+
+    Attributes:
+        algo: Algorithm name (:data:`agents.common.ALGOS`).
+        env_id: Environment id.
+        seed: Seed.
+        timesteps: Environment steps.
+        sets: ``--set`` overrides.
+    """
+
+    algo: str
+    env_id: str
+    seed: int
+    timesteps: int
+    sets: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return f"{self.algo}-{self.env_id}-s{self.seed}"
+
+    def argv(self, out: Path, n_envs: int) -> list[str]:
+        """The :mod:`agents.train` command line of the job."""
+        argv = ["--algo", self.algo, "--env-id", self.env_id, "--timesteps", str(self.timesteps)]
+        argv += ["--n-envs", str(n_envs), "--seed", str(self.seed), "--out", str(out)]
+        for item in self.sets:
+            argv += ["--set", item]
+        return argv
+
+
+def load_full_config(path: str | Path = FULL_CONFIG, quick: bool = False) -> dict:
+    """Read and validate the profile's config (see ``agents/configs/full.yaml``).
+
+    Returns:
+        ``{seeds, n_envs, fixed: [{algo, env_id, timesteps}], randomized: [{env_id, like,
+        timesteps}], sets: {algo: [...]}, path, quick}``.
+
+    Raises:
+        UsageError: for a missing file, unknown keys, algorithms or ids, or a ``like`` that names
+            no fixed-task variant of the config.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise UsageError(f"config {str(path)!r} does not exist")
+    cfg = yaml.safe_load(path.read_text()) or {}
+    unknown = set(cfg) - {"seeds", "n_envs", "fixed", "randomized", "quick"}
+    if unknown:
+        raise UsageError(f"config {str(path)!r}: unknown keys {sorted(unknown)}")
+    seeds = cfg.get("seeds") or [0]
+    if not all(isinstance(s, int) and s >= 0 for s in seeds):
+        raise UsageError(f"seeds must be integers >= 0, got {seeds!r}")
+    fixed, randomized = list(cfg.get("fixed") or []), list(cfg.get("randomized") or [])
+    if not fixed:
+        raise UsageError(f"config {str(path)!r} lists no fixed-task runs")
+    for e in fixed:
+        if set(e) != {"algo", "env_id", "timesteps"}:
+            raise UsageError(f"a fixed entry needs exactly algo, env_id, timesteps; got {e!r}")
+        get_algo(e["algo"], e["env_id"])
+    variants = {e["env_id"] for e in fixed}
+    for e in randomized:
+        if set(e) != {"env_id", "like", "timesteps"}:
+            raise UsageError(f"a randomized entry needs exactly env_id, like, timesteps; got {e!r}")
+        if e["like"] not in variants:
+            raise UsageError(f"randomized {e['env_id']}: like={e['like']!r} is not a fixed env_id")
+    sets: dict[str, list[str]] = {a: [] for a in ALGOS}
+    if quick:
+        q = cfg.get("quick") or {}
+        bad = set(q) - {"seeds", "timesteps", "set", "set_algo"}
+        if bad:
+            raise UsageError(f"config {str(path)!r}: unknown quick keys {sorted(bad)}")
+        seeds = q.get("seeds", seeds)
+        for e in fixed + randomized:
+            e["timesteps"] = int(q.get("timesteps", e["timesteps"]))
+        for algo in ALGOS:
+            sets[algo] = [*q.get("set", []), *(q.get("set_algo") or {}).get(algo, [])]
+    for e in fixed + randomized:
+        if not isinstance(e["timesteps"], int) or e["timesteps"] < 1:
+            raise UsageError(f"timesteps must be an integer >= 1, got {e['timesteps']!r}")
+    return {
+        "seeds": list(seeds),
+        "n_envs": int(cfg.get("n_envs", 2)),
+        "fixed": fixed,
+        "randomized": randomized,
+        "sets": sets,
+        "path": _display_path(path),
+        "quick": bool(quick),
+    }
+
+
+def _display_path(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+def _read_evaluations(run_dir: Path) -> list[dict]:
+    with (run_dir / "evaluations.csv").open() as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def _score(rows: list[dict]) -> tuple[float, float]:
+    """``(success rate, -cost)`` of a run's final evaluation (larger is better)."""
+    last = rows[-1]
+    cost = last["mean_cost"]
+    return last["success_rate"], -cost if math.isfinite(cost) else -math.inf
+
+
+def _algo_score(runs: dict[int, Path]) -> tuple[float, float]:
+    """Mean final success over the seeds, then the mean final cost of the seeds that succeed."""
+    scores = [_score(_read_evaluations(d)) for d in runs.values()]
+    success = float(np.mean([s for s, _ in scores]))
+    costs = [c for _, c in scores if math.isfinite(c)]
+    return success, float(np.mean(costs)) if costs else -math.inf
+
+
+class _Trainer:
+    """Runs the jobs in order, timing each (reused runs count their own logged wall time)."""
+
+    def __init__(self, cfg: dict, runs_dir: Path, reuse: bool) -> None:
+        self.cfg, self.runs_dir, self.reuse = cfg, runs_dir, reuse
+        self.durations: dict[str, float] = {}
+
+    def job(self, algo: str, env_id: str, seed: int, timesteps: int) -> TrainJob:
+        return TrainJob(algo, env_id, seed, timesteps, tuple(self.cfg["sets"][algo]))
+
+    def run(self, jobs: list[TrainJob], bar: tqdm) -> dict[tuple[str, str], dict[int, Path]]:
+        out: dict[tuple[str, str], dict[int, Path]] = {}
+        for job in jobs:
+            run_dir = self.runs_dir / job.name
+            bar.set_postfix_str(job.name)
+            if self.reuse and (run_dir / "model.zip").is_file():
+                self.durations[job.name] = _read_evaluations(run_dir)[-1]["wall_time_s"]
+            else:
+                if run_dir.exists():
+                    shutil.rmtree(run_dir)  # evaluations.csv is appended to: start clean
+                t0 = time.perf_counter()
+                train.main(job.argv(run_dir, self.cfg["n_envs"]))
+                self.durations[job.name] = time.perf_counter() - t0
+            out.setdefault((job.algo, job.env_id), {})[job.seed] = run_dir
+            bar.update(1)
+        return out
+
+
+def _best(runs: dict[tuple[str, str], dict[int, Path]], env_id: str) -> tuple[str, int, Path]:
+    """The best algorithm on ``env_id`` (first in config order on ties) and its best seed."""
+    candidates = [(algo, seeds) for (algo, e), seeds in runs.items() if e == env_id]
+    algo, seeds = max(candidates, key=lambda c: _algo_score(c[1]))  # max keeps the first
+    seed = max(seeds, key=lambda s: _score(_read_evaluations(seeds[s])))
+    return algo, seed, seeds[seed]
+
+
+def _references(run_dir: Path) -> dict[str, float]:
+    """Model costs of :data:`REFERENCES` on a run's evaluation tasks (mean over the tasks)."""
+    from baselines.harness import evaluate
+    from baselines.policies import make_policy
+
+    config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    tasks = eval_task_seeds(config["env_id"], run_settings(config))
+    out = {}
+    for kind, params in REFERENCES:
+        records = evaluate(make_policy(kind, **params), "WholeArmGrasp-v0", tasks, physics="model")
+        costs = [r.cost for r in records if r.success]
+        out[f"{kind} {params}"] = float(np.mean(costs)) if costs else math.nan
+    return out
+
+
+def _aligned(runs: dict[int, Path], column: str) -> tuple[np.ndarray, np.ndarray]:
+    """The evaluation steps common to every seed and ``column`` there, shape (seeds, steps)."""
+    tables = [_read_evaluations(d) for d in runs.values()]
+    steps = sorted(set.intersection(*[{r["timesteps"] for r in t} for t in tables]))
+    values = np.array([[{r["timesteps"]: r[column] for r in t}[s] for s in steps] for t in tables])
+    return np.array(steps), values
+
+
+def _plot_group(title: str, group: dict, references: dict[str, float], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharey="row")
+    for (algo, env_id), runs in group.items():
+        steps, cost = _aligned(runs, "mean_cost")
+        _, success = _aligned(runs, "success_rate")
+        _, wall = _aligned(runs, "wall_time_s")
+        label = f"{algo} ({env_id}, {len(runs)} seeds)"
+        for row, values in ((0, cost), (1, success)):
+            with warnings.catch_warnings():  # a step where no seed succeeded stays NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean, std = np.nanmean(values, axis=0), np.nanstd(values, axis=0)
+            for col, x in ((0, steps), (1, wall.mean(axis=0))):
+                ax = axes[row, col]
+                (line,) = ax.plot(x, mean, marker=".", label=label if row + col == 0 else None)
+                ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+    for name, value in references.items():
+        for ax in axes[0]:
+            if math.isfinite(value):
+                ax.axhline(value, ls="--", lw=0.9, color="0.3" if "exh" in name else "0.6")
+        axes[0, 1].annotate(
+            f"{name}: {value:.2f}",
+            (1.0, value),
+            xycoords=("axes fraction", "data"),
+            ha="right",
+            va="bottom",
+            fontsize=7,
+        )
+    axes[0, 0].set_ylabel("eval torque cost, successes (eq. 31) [N$^2$m$^2$s]")
+    axes[1, 0].set_ylabel("eval success rate")
+    axes[1, 0].set_xlabel("environment steps (decisions)")
+    axes[1, 1].set_xlabel("wall time [s] (2 CPUs, mean over seeds)")
+    for ax in axes.flat:
+        ax.grid(lw=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title + "\nmean over seeds, band: one standard deviation", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fmt_mean_std(values: list[float], spec: str = ".2f") -> str:
+    v = [x for x in values if math.isfinite(x)]
+    if not v:
+        return "-"
+    return f"{np.mean(v):{spec}} \u00b1 {np.std(v, ddof=1) if len(v) > 1 else 0.0:{spec}}"
+
+
+def _write_curves(cfg, runs, groups, refs, best, durations, total, out: Path) -> list[Path]:
+    from baselines.run_all import machine_info
+
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "curves.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CURVE_COLUMNS)
+        for (algo, env_id), seeds in runs.items():
+            for seed, run_dir in seeds.items():
+                for r in _read_evaluations(run_dir):
+                    w.writerow([algo, env_id, seed, *(f"{r[c]:.6g}" for c in EVAL_COLUMNS)])
+    files = [out / "curves.csv"]
+    for name, group in groups.items():
+        if group:
+            files.append(
+                _plot_group(
+                    f"Learning curves, {name} variants",
+                    group,
+                    refs[name],
+                    out / f"learning_curves_{name}.png",
+                )
+            )
+    m = machine_info()
+    sha = hashlib.sha256(Path(cfg["path"]).read_bytes()).hexdigest()[:12]
+    date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    lines = [
+        "# Learning curves (python -m agents.benchmark --full)",
+        "",
+        f"- date: {date}",
+        f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPU(s), Python {m['python']}"
+        + (f", commit {m['commit']}" if m["commit"] else ""),
+        f"- config: `{cfg['path']}` (sha256 {sha})"
+        + (" with the `quick` overrides" if cfg["quick"] else "")
+        + f"; seeds {cfg['seeds']}, n_envs {cfg['n_envs']}",
+        f"- measured duration of the training part of the profile: {total:.0f} s "
+        f"({total / 60:.1f} min) for {len(durations)} runs",
+        "",
+        "Final evaluation of each run (physics `model`: model torque cost of eq. 31 over the "
+        "successful episodes; fixed-task variants: the default task, randomized: the held-out "
+        "tasks of the run's config), mean \u00b1 sample std over the seeds; training wall time "
+        "per run, evaluations included.",
+        "",
+        "| algorithm | env id | seeds | steps | final success | final cost | best seed | "
+        "train time per run [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (algo, env_id), seeds in runs.items():
+        last = [_read_evaluations(d)[-1] for d in seeds.values()]
+        times = [durations[TrainJob(algo, env_id, s, 0).name] for s in seeds]
+        tag = " **(shipped)**" if best.get(env_id, ("",))[0] == algo else ""
+        lines.append(
+            f"| {algo}{tag} | {env_id} | {len(seeds)} | {int(last[0]['timesteps'])} | "
+            f"{_fmt_mean_std([r['success_rate'] for r in last])} | "
+            f"{_fmt_mean_std([r['mean_cost'] for r in last])} | "
+            f"{best[env_id][1] if tag else '-'} | {_fmt_mean_std(times, '.0f')} |"
+        )
+    lines += ["", "Reference model costs on the same evaluation tasks (mean over the tasks):", ""]
+    for name, ref in refs.items():
+        lines += [f"- {name}: " + ", ".join(f"{k}: {v:.2f}" for k, v in ref.items())]
+    lines += [
+        "",
+        "Figures: " + ", ".join(f"`{f.name}`" for f in files[1:]) + "; every row in `curves.csv`.",
+        "",
+    ]
+    (out / "summary.md").write_text("\n".join(lines))
+    return [*files, out / "summary.md"]
+
+
+def _ship(best: dict[str, tuple[str, int, Path]], dest: Path) -> list[Path]:
+    written = []
+    for env_id, (_, _, run_dir) in best.items():
+        target = dest / env_id
+        if target.exists():
+            shutil.rmtree(target)
+        target.mkdir(parents=True)
+        for name in SHIPPED_FILES:
+            if (run_dir / name).is_file():
+                shutil.copy2(run_dir / name, target / name)
+        written.append(target)
+    return written
+
+
+def run_full(
+    config: str | Path = FULL_CONFIG,
+    runs_dir: str | Path = "runs/full",
+    curves_out: str | Path = "results/learning_curves",
+    pretrained_dir: str | Path = "agents/pretrained",
+    quick: bool = False,
+    reuse: bool = False,
+) -> dict:
+    """Train, draw the learning curves and ship the best agents (see the module docstring).
+
+    Returns:
+        ``{"best": {env id: (algo, seed, run dir)}, "durations": {run: s}, "train_time": s,
+        "files": [...]}``.
+    """
+    cfg = load_full_config(config, quick)
+    trainer = _Trainer(cfg, Path(runs_dir), reuse)
+    seeds = cfg["seeds"]
+    n_jobs = (len(cfg["fixed"]) + len(cfg["randomized"])) * len(seeds)
+    start = time.perf_counter()
+    with tqdm(total=n_jobs, desc="full profile", unit="run", file=sys.stderr) as bar:
+        fixed_jobs = [
+            trainer.job(e["algo"], e["env_id"], s, e["timesteps"])
+            for e in cfg["fixed"]
+            for s in seeds
+        ]
+        fixed = trainer.run(fixed_jobs, bar)
+        best = {e["env_id"]: _best(fixed, e["env_id"]) for e in cfg["fixed"]}
+        random_jobs = [
+            trainer.job(best[e["like"]][0], e["env_id"], s, e["timesteps"])
+            for e in cfg["randomized"]
+            for s in seeds
+        ]
+        randomized = trainer.run(random_jobs, bar)
+    train_time = time.perf_counter() - start
+    best |= {e["env_id"]: _best(randomized, e["env_id"]) for e in cfg["randomized"]}
+    groups = {"fixed-task": fixed, "randomized": randomized}
+    refs = {
+        name: _references(next(iter(next(iter(g.values())).values())))
+        for name, g in groups.items()
+        if g
+    }
+    files = _write_curves(
+        cfg, fixed | randomized, groups, refs, best, trainer.durations, train_time, Path(curves_out)
+    )
+    files += _ship(best, Path(pretrained_dir))
+    return {"best": best, "durations": trainer.durations, "train_time": train_time, "files": files}
