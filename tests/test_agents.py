@@ -280,12 +280,84 @@ def test_evaluate_cli_runs_agents_and_baselines_through_one_harness(tmp_path, ca
     assert "not a training run" in capsys.readouterr().err
 
 
-def test_benchmark_quick_evaluates_baselines_and_the_pretrained_agent(tmp_path):
-    from agents import benchmark
+def test_benchmark_full_quick_trains_ranks_ships_and_evaluates(tmp_path):
+    """The whole --full pipeline on a tiny budget: every run trained, curves written, the best
+    algorithm of each variant (by the documented rule, recomputed here) shipped and benchmarked
+    with its mode-sequence figure."""
+    from agents import benchmark, full
 
-    assert benchmark.main(["--quick", "--out", str(tmp_path)]) == 0
-    rows = _rows(tmp_path / "table.csv")
-    names = {r["baseline"] for r in rows}
-    assert {"maskable_ppo", "planner-10", "exhaustive"} <= names
-    agent = [r for r in rows if r["baseline"] == "maskable_ppo" and r["task_set"] == "default"]
-    assert len(agent) == 1 and float(agent[0]["success_rate"]) == 1.0
+    dirs = {k: tmp_path / k for k in ("runs", "curves", "pre", "bench")}
+    argv = ["--full", "--quick", "--runs", str(dirs["runs"]), "--curves-out", str(dirs["curves"])]
+    argv += ["--pretrained-dir", str(dirs["pre"]), "--out", str(dirs["bench"])]
+    assert benchmark.main(argv) == 0
+
+    cfg = full.load_full_config(full.FULL_CONFIG, quick=True)
+    rows = _rows(dirs["curves"] / "curves.csv")
+    assert tuple(rows[0]) == full.CURVE_COLUMNS
+    last = {}
+    for r in rows:  # rows of a run are in step order: keep its final evaluation
+        last[(r["algo"], r["env_id"])] = r
+    assert {(e["algo"], e["env_id"]) for e in cfg["fixed"]} <= set(last)
+
+    def score(key):
+        r = last[key]
+        cost = float(r["mean_cost"])
+        return float(r["success_rate"]), -cost if math.isfinite(cost) else -math.inf
+
+    for e in cfg["fixed"] + cfg["randomized"]:
+        env_id = e["env_id"]
+        algos = [a for a, i in last if i == env_id]
+        best = max(algos, key=lambda a: score((a, env_id)))
+        shipped = yaml.safe_load((dirs["pre"] / env_id / "config.yaml").read_text())
+        assert (shipped["algo"], shipped["env_id"]) == (best, env_id)
+        assert (dirs["pre"] / env_id / "model.zip").is_file()
+        assert not (dirs["pre"] / env_id / "checkpoints").exists()
+    for e in cfg["randomized"]:  # trained with the winner of the fixed variant it is `like`
+        like = [a for a, i in last if i == e["like"]]
+        assert [a for a, i in last if i == e["env_id"]] == [
+            max(like, key=lambda a: score((a, e["like"])))
+        ]
+    summary = (dirs["curves"] / "summary.md").read_text()
+    assert "measured duration" in summary and "(shipped)" in summary
+    for name in ("learning_curves_fixed-task.png", "learning_curves_randomized.png"):
+        assert (dirs["curves"] / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    table = _rows(dirs["bench"] / "table.csv")
+    names = {r["baseline"] for r in table}
+    assert {"agent-discrete", "agent-box", "agent-random-discrete", "planner-10"} <= names
+    for r in table:
+        if r["baseline"].startswith("agent-") and r["task_set"] == "default":
+            assert float(r["success_rate"]) == 1.0, r
+    assert (dirs["bench"] / "figures" / "transition_graph_agent-discrete.png").is_file()
+    assert "agents/pretrained" not in (dirs["bench"] / "table.md").read_text()
+
+    # --reuse keeps finished runs (no retraining: the models are untouched)
+    model = dirs["runs"] / f"{cfg['fixed'][0]['algo']}-{cfg['fixed'][0]['env_id']}-s0" / "model.zip"
+    mtime = model.stat().st_mtime_ns
+    res = full.run_full(
+        full.FULL_CONFIG, dirs["runs"], dirs["curves"], dirs["pre"], quick=True, reuse=True
+    )
+    assert model.stat().st_mtime_ns == mtime and len(res["durations"]) == len(last)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("seeds: [0]\nfixed: []\n", "no fixed-task runs"),
+        ("nope: 1\nfixed: []\n", "unknown keys"),
+        ("fixed: [{algo: ppo, env_id: WholeArmGraspDiscrete-v0, timesteps: 10}]\n", "ppo"),
+        (
+            "fixed: [{algo: ppo, env_id: WholeArmGraspBox-v0, timesteps: 10}]\n"
+            "randomized: [{env_id: WholeArmGraspRandomBox-v0, like: X, timesteps: 10}]\n",
+            "like='X'",
+        ),
+        ("fixed: [{algo: ppo, env_id: WholeArmGraspBox-v0, timesteps: 0}]\n", "timesteps"),
+    ],
+)
+def test_full_config_errors_name_the_bad_value(tmp_path, text, match):
+    from agents import full
+
+    path = tmp_path / "full.yaml"
+    path.write_text(text)
+    with pytest.raises(common.UsageError, match=match):
+        full.load_full_config(path)

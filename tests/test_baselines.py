@@ -238,6 +238,35 @@ def test_sb3_adapter_passes_or_decodes_the_models_actions():
     train.close()
 
 
+def test_episode_graph_is_the_episodes_mode_sequence(model_env, tmp_path):
+    from baselines.figures import episode_graph
+
+    graphs = []
+    policy = FixedPolicy(n_segments=4)
+    (rec,) = evaluate(
+        policy,
+        model_env,
+        [2],
+        on_episode=lambda env, rec: graphs.append(episode_graph(env)),
+    )
+    g = graphs[0].to_dict()
+    path = g["min_cost_path"]
+    nodes = {n["id"]: n for n in g["nodes"]}
+    assert len(path) == rec.n_segments + 1 and g["goal_nodes"] == [path[-1]]
+    assert [nodes[i]["mode"] for i in path[1:]] == list(rec.modes)
+    assert [nodes[i]["t"] for i in path[1:-1]] == pytest.approx(list(rec.switch_times))
+    assert nodes[path[-1]]["cost"] == pytest.approx(rec.planned_cost, rel=1e-12)
+    files = episode_figures(model_env, None, tmp_path, "agent", suffix="_a")
+    assert sorted(f.name for f in files if f.suffix == ".png") == [
+        "forces_a.png",
+        "snapshots_a.png",
+        "transition_graph_a.png",
+    ]
+    model_env.reset()
+    with pytest.raises(ValueError, match="no segment"):
+        episode_graph(model_env)
+
+
 def test_figures_are_written(task, grasp, tmp_path, model_env):
     policy = PlannerPolicy(it_max=1, seed=3)
     files = []
