@@ -362,6 +362,13 @@ class SB3Policy:
     ``WholeArmGrasp-v0``. A ``MaskablePPO`` model gets ``action_masks`` (the native masks
     repeated per bin for the discrete encoding).
 
+    A deterministic ``MaskablePPO`` with a discrete action space acts by its policy's own forward
+    pass under ``torch.no_grad()``: the features, the actor's latent, the logits and the mode of
+    sb3-contrib's ``MaskableCategorical`` on the masks, which is what ``predict`` computes, without
+    its per-call bookkeeping (training-mode switch, observation checks, distribution argument
+    validation). It gives the same actions (the tests compare them) and saves about 0.1-0.3 ms
+    of ``predict``'s 0.3-1 ms per decision. Other models use ``predict``.
+
     Args:
         model: The trained model (``predict(obs, deterministic=..., [action_masks=...])``).
         deterministic: Passed to ``predict``.
@@ -388,6 +395,15 @@ class SB3Policy:
             raise ValueError(f"cannot decode the action space {space} of {type(self.model)}")
         self.name = self.name or type(self.model).__name__
         self.maskable = type(self.model).__name__ == "MaskablePPO"
+        self._forward = self.maskable and self.deterministic and self.encoding == "discrete"
+        if self._forward:
+            from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+
+            policy = self.model.policy
+            flat = isinstance(policy.observation_space, spaces.Box)
+            self._forward = isinstance(policy, MaskableActorCriticPolicy) and flat
+            if self._forward:
+                policy.set_training_mode(False)  # what predict does on every call
 
     def reset(self, env) -> None:
         """Nothing to prepare (the model is stateless between episodes)."""
@@ -408,7 +424,10 @@ class SB3Policy:
             if self.encoding == "discrete" and masks.size == N_MODES:
                 masks = np.repeat(masks, self.bins)
             kwargs["action_masks"] = masks
-        action, _ = self.model.predict(obs, **kwargs)
+        if self._forward:
+            action = self._masked_mode(obs, kwargs["action_masks"])
+        else:
+            action, _ = self.model.predict(obs, **kwargs)
         if env.action_space == self.model.action_space:
             return action
         from wag_gym.envs.wrappers import BoxActionEnv, DiscreteActionEnv
@@ -425,3 +444,22 @@ class SB3Policy:
         else:
             return action
         return int(mode), np.array([frac], dtype=np.float32)
+
+    def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """``model.predict(obs, deterministic=True, action_masks=masks)[0]`` of a MaskablePPO.
+
+        The steps of ``MaskableActorCriticPolicy.predict`` for one observation: the observation
+        as a batch of one (``obs_to_tensor``), ``get_distribution`` with the masks and the mode
+        ``argmax(probs)``, with the distribution built without argument validation.
+        """
+        import torch
+        from sb3_contrib.common.maskable.distributions import MaskableCategorical
+
+        policy = self.model.policy
+        with torch.no_grad():
+            x = torch.as_tensor(np.asarray(obs)).reshape((-1, *policy.observation_space.shape))
+            features = policy.extract_features(x, policy.pi_features_extractor)
+            logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
+            logits = logits.view(-1, policy.action_dist.action_dim)
+            dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
+            return torch.argmax(dist.probs, dim=1).numpy().reshape(())

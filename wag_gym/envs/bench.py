@@ -1,6 +1,7 @@
 """Benchmark of WholeArmGrasp-v0: decisions and episodes per second for both physics options.
 
-    python -m wag_gym.envs.bench [--episodes 30] [--seed 0]
+    python -m wag_gym.envs.bench [--episodes 30] [--seed 0] [--mask-episodes 20] [--mask-calls 50]
+                                 [--masks-only]
 
 Runs episodes of random *feasible* actions (a uniformly random mode among ``action_masks()`` and
 a uniform switching fraction, seeded) on the default task, pinned to one core, with
@@ -10,7 +11,12 @@ the same steps: every episode replayed open loop, ``setJointMotorControlArray`` 
 applied torques and ``stepSimulation`` (Bullet's cost depends on the contacts, so the replay
 reproduces the same motion; stepping an idle scene would understate it). Targets: a PyBullet
 episode in at most 3x the raw stepping cost plus the plan's own time; at least 20 episodes per
-second with ``physics="model"``.
+second with ``physics="model"``. It also times ``action_masks()``, the maskable agents'
+per-decision check of (22)-(28) and eq. 32 for every candidate mode: the median over
+``--mask-calls`` calls at every decision state of ``--mask-episodes`` model episodes of random
+feasible actions, on the default task and on the seeded tasks ``0, 1, ...`` of the randomized
+family in turn (states with 2 and 3 contacts). Target: below 0.3 ms per call. ``--masks-only``
+runs this part alone.
 """
 
 from __future__ import annotations
@@ -64,6 +70,60 @@ def _episodes(physics: str, n: int, seed: int) -> dict:
     }
 
 
+def _mask_times(n: int, seed: int, calls: int) -> dict:
+    """Time ``action_masks()`` at the decision states of ``n`` model episodes.
+
+    Episode ``i`` runs the default task for even ``i`` and seeded task ``i // 2`` for odd ``i``,
+    with random feasible actions. At each decision state ``action_masks()`` is called ``calls``
+    times, each call timed alone.
+
+    Returns:
+        The median time per call [s] over all calls, per number of contacts at the state, and
+        the counts of calls and states.
+    """
+    env = gym.make("WholeArmGrasp-v0", physics="model").unwrapped
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    env.action_masks()  # warm-up: compile
+    times: dict[int, list[float]] = {}
+    states = 0
+    clock = time.perf_counter
+    for i in range(n):
+        env.reset(seed=seed, options=None if i % 2 == 0 else {"task_seed": i // 2})
+        done = False
+        while not done:
+            per_state = times.setdefault(len(env.mode.contacts), [])
+            for _ in range(calls):
+                t0 = clock()
+                mask = env.action_masks()
+                per_state.append(clock() - t0)
+            states += 1
+            a = (int(rng.choice(np.flatnonzero(mask))), np.array([rng.uniform()], np.float32))
+            _, _, done, _, _ = env.step(a)
+    env.close()
+    every = [t for v in times.values() for t in v]
+    return {
+        "episodes": n,
+        "states": states,
+        "calls": len(every),
+        "median_s": float(np.median(every)),
+        "median_s_by_contacts": {k: float(np.median(v)) for k, v in sorted(times.items())},
+        "calls_by_contacts": {k: len(v) for k, v in sorted(times.items())},
+    }
+
+
+def _print_masks(masks: dict) -> None:
+    by = ", ".join(
+        f"{k} contacts {1e3 * v:.3f} ms ({masks['calls_by_contacts'][k]} calls)"
+        for k, v in masks["median_s_by_contacts"].items()
+    )
+    print(
+        f"action_masks()    {1e3 * masks['median_s']:7.3f} ms per call (median of "
+        f"{masks['calls']} calls at {masks['states']} states of {masks['episodes']} episodes; "
+        f"{by}) (target < 0.3 ms)"
+    )
+
+
 def _raw_stepping(torques: list) -> tuple[float, int]:
     """Replay every episode's applied torques open loop; returns (wall time, steps)."""
     import pybullet
@@ -97,9 +157,19 @@ def main(argv: list[str] | None = None) -> dict:
     )
     parser.add_argument("--episodes", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--mask-episodes", type=int, default=20)
+    parser.add_argument("--mask-calls", type=int, default=50)
+    parser.add_argument("--masks-only", action="store_true", help="time action_masks() alone")
     args = parser.parse_args(argv)
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}"
+    masks = _mask_times(args.mask_episodes, args.seed, args.mask_calls)
+    if args.masks_only:
+        _print_masks(masks)
+        report = {"machine": machine, "action_masks": masks}
+        print(json.dumps(report))
+        return report
     model = _episodes("model", args.episodes, args.seed)
     bullet = _episodes("pybullet", args.episodes, args.seed)
     raw, raw_steps = _raw_stepping(bullet.pop("torques"))
@@ -107,8 +177,7 @@ def main(argv: list[str] | None = None) -> dict:
     # the plans of the PyBullet episodes alone = the model episodes (same seed, same actions)
     plan = model["wall_s"]
     report = {
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
-        f"python {platform.python_version()}",
+        "machine": machine,
         "model": model,
         "pybullet": bullet,
         "model_episodes_per_s": model["episodes"] / model["wall_s"],
@@ -121,6 +190,7 @@ def main(argv: list[str] | None = None) -> dict:
         "raw_steps": raw_steps,
         "pybullet_over_raw_plus_plan": bullet["wall_s"] / (raw + plan),
         "pybullet_minus_plan_over_raw": (bullet["wall_s"] - plan) / raw,
+        "action_masks": masks,
     }
     print(
         f"physics=model     {report['model_episodes_per_s']:7.1f} episodes/s "
@@ -139,6 +209,7 @@ def main(argv: list[str] | None = None) -> dict:
         f"{report['pybullet_minus_plan_over_raw']:.2f} x raw + the plans' {plan:.3f} s "
         f"(target <= 3 x raw + plans)"
     )
+    _print_masks(masks)
     print(json.dumps(report))
     return report
 

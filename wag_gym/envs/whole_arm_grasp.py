@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -10,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from wag_gym.grasp import Grasp, initial_grasp
-from wag_gym.mechanics.feasibility import check_feasibility
+from wag_gym.mechanics.feasibility import check_feasibility, check_feasibility_batch
 from wag_gym.mechanics.instant import counting_condition
 from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
 from wag_gym.modes import ContactMode
@@ -44,6 +45,20 @@ def mode_index(mode: ContactMode | str) -> int:
 
 def _canonical(index: int, contacts: tuple[int, ...]) -> bool:
     return all(not (int(index) >> k) & 1 for k in range(4) if k not in contacts)
+
+
+@functools.cache
+def _candidates(contacts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The canonical indices of the contacts present, those that pass (22)-(23), their codes.
+
+    Returns:
+        ``(canonical, counted, codes)``: index arrays and the mode codes of ``counted``, shape
+        (len(counted), 4). Shared between calls: not to be modified.
+    """
+    canonical = [i for i in range(N_MODES) if _canonical(i, contacts)]
+    counted = [i for i in canonical if counting_condition(decode_mode(i, contacts).codes) == 0]
+    codes = np.array([decode_mode(i, contacts).codes for i in counted], dtype=np.int64)
+    return np.array(canonical), np.array(counted, dtype=np.int64), codes.reshape(-1, 4)
 
 
 @dataclass
@@ -449,23 +464,20 @@ class WholeArmGraspEnv(gym.Env):
         Only canonical indices (bits of links not in contact clear) are marked, so each mode has
         one valid index. When no mode is feasible (the episode will fail whatever is chosen),
         the canonical modes that pass the counting conditions (22)-(23) are marked instead, so
-        that maskable agents always have an action.
+        that maskable agents always have an action. The candidate modes are checked in one
+        compiled call (:func:`~wag_gym.mechanics.feasibility.check_feasibility_batch`), with the
+        same verdict as :func:`~wag_gym.check_feasibility` mode by mode.
 
         Returns:
             Boolean array of shape (16,).
         """
-        contacts = self.mode.contacts
-        canon = [i for i in range(N_MODES) if _canonical(i, contacts)]
+        canon, counted, codes = _candidates(self.mode.contacts)
         mask = np.zeros(N_MODES, dtype=bool)
-        counting = np.zeros(N_MODES, dtype=bool)
-        for i in canon:
-            mode = decode_mode(i, contacts)
-            if counting_condition(mode.codes):
-                continue
-            counting[i] = True
-            mask[i] = self._feasibility(mode).feasible
+        if len(counted):
+            verdicts, _, _ = check_feasibility_batch(modes=codes, **self._check_args())
+            mask[counted] = verdicts == 0
         if not mask.any():
-            mask = counting if counting.any() else np.isin(np.arange(N_MODES), canon)
+            mask[counted if len(counted) else canon] = True
         return mask
 
     def render(self):
@@ -603,16 +615,19 @@ class WholeArmGraspEnv(gym.Env):
         span = T - t - dmin
         return 1.0 if span <= 0 or t_next >= T else min(max((t_next - t - dmin) / span, 0.0), 1.0)
 
+    def _check_args(self) -> dict:
+        """Arguments of the feasibility checks at the current switching time (object at rest)."""
+        return {
+            "task": self.task,
+            "q": self.q_nominal,
+            "theta": self.theta,
+            "theta_dot": self.theta_dot,
+            "settings": self.solver_settings,
+            "forces": self.mask_forces,
+        }
+
     def _feasibility(self, mode: ContactMode):
-        return check_feasibility(
-            self.task,
-            self.q_nominal,
-            self.theta,
-            mode,
-            theta_dot=self.theta_dot,
-            settings=self.solver_settings,
-            forces=self.mask_forces,
-        )
+        return check_feasibility(mode=mode, **self._check_args())
 
     def _next_time(self, frac: float) -> float:
         t, T, dmin = self.t, self.task.t_goal, self.min_segment

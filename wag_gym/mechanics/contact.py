@@ -32,6 +32,7 @@ from wag_gym.task import P_A, P_B, P_LEN, P_R
 
 __all__ = [
     "contact_kinematics",
+    "contact_records",
     "capsule_gap",
     "point_ellipse_distance",
     "N_FIELDS",
@@ -170,6 +171,15 @@ def contact_kinematics(p, q, qd, theta, thetad, k, out):
     )
     out[CF_BN] = gn - jn
     out[CF_BT] = gt - jt
+
+
+@njit(cache=True, error_model="numpy")
+def contact_records(p, q, qd, theta, thetad):
+    """:func:`contact_kinematics` of all four links at one state, shape (4, N_FIELDS)."""
+    C = np.zeros((4, N_FIELDS))
+    for k in range(4):
+        contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+    return C
 
 
 @njit(cache=True, error_model="numpy")

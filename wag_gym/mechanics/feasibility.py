@@ -1,7 +1,10 @@
 """A contact mode at one instant: its matrices and the feasibility conditions (22)-(28).
 
-This is the Python-facing view of the kernels that the inverse problem runs in its inner loop;
-the environment's action masks and the planners call :func:`check_feasibility`.
+This is the Python-facing view of the kernels that the inverse problem runs in its inner loop.
+:func:`check_feasibility` reports the verdict for one mode, :func:`check_feasibility_batch` the
+verdicts of several modes at one state (the environment's action masks); both run the compiled
+:func:`mode_verdicts`, which computes the state's contact records and hand inertia once and then
+:func:`mode_verdict` per mode. :func:`mode_matrices` gives the matrices themselves.
 
 >>> import numpy as np
 >>> from wag_gym import DEFAULT_TASK, initial_grasp
@@ -15,8 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from wag_gym.mechanics.assembly import assemble, friction_matrix, lcp_matrix
+from wag_gym.mechanics.assembly import assemble, friction_matrix, lcp_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_GAP,
     CF_GN,
@@ -24,28 +28,25 @@ from wag_gym.mechanics.contact import (
     CF_JN,
     CF_JT,
     CF_S,
-    N_FIELDS,
-    contact_kinematics,
+    contact_records,
 )
-from wag_gym.mechanics.forces import (
-    FORCE_FRICTION,
-    FORCE_OK,
-    FORCE_TENSILE,
-    solve_forces_closed_form,
-)
+from wag_gym.mechanics.forces import solve_forces_closed_form
 from wag_gym.mechanics.hand import hand_dynamics
-from wag_gym.mechanics.instant import (
-    condition_checks,
-    counting_condition,
-    joint_acceleration,
-    slip_direction,
-)
+from wag_gym.mechanics.instant import condition_checks, counting_condition, impending_slip
 from wag_gym.mechanics.inverse import SolverSettings, _check_state, describe_condition
-from wag_gym.mechanics.kernel import FAIL_FRICTION, FAIL_QP, FAIL_TENSILE
+from wag_gym.mechanics.kernel import FAIL_QP, force_failure_code, object_terms
 from wag_gym.modes import ContactMode
-from wag_gym.task import TaskParams
+from wag_gym.task import P_MU, TaskParams
 
-__all__ = ["ModeMatrices", "mode_matrices", "FeasibilityReport", "check_feasibility"]
+__all__ = [
+    "ModeMatrices",
+    "mode_matrices",
+    "FeasibilityReport",
+    "check_feasibility",
+    "check_feasibility_batch",
+    "mode_verdict",
+    "mode_verdicts",
+]
 
 
 @dataclass(frozen=True)
@@ -80,30 +81,19 @@ class ModeMatrices:
     contact_positions: np.ndarray
 
 
-def _state(task, q, theta, q_dot, theta_dot):
+def _state(task, q, theta, q_dot, theta_dot, q_ddot):
+    """Validated state arrays (velocities and acceleration default to rest)."""
     q = _check_state("q", q, 3)
     theta = _check_state("theta", theta, 4)
     q_dot = np.zeros(3) if q_dot is None else _check_state("q_dot", q_dot, 3)
     theta_dot = np.zeros(4) if theta_dot is None else _check_state("theta_dot", theta_dot, 4)
-    return q, theta, q_dot, theta_dot
+    q_ddot = np.zeros(3) if q_ddot is None else _check_state("q_ddot", q_ddot, 3)
+    return q, theta, q_dot, theta_dot, q_ddot
 
 
-def _impending_slip(task, mode, q, theta, q_dot, theta_dot, q_ddot, settings):
-    """Sliding directions by the rule of ``slip_direction``; at rest, along the nominal motion."""
-    p = task.packed()
-    C = np.zeros((4, N_FIELDS))
-    s = settings.vector()
-    qdd_next = q_ddot
-    if not np.any(q_ddot):
-        # at a switch the next segment accelerates along the straight nominal line (eq. 29-30)
-        qdd_next = np.asarray(task.q_goal) - np.asarray(task.q_start)
-    thdd, _ = joint_acceleration(p, mode.codes, q, q_dot, q_ddot, theta, theta_dot, C, s)
-    GA, JA, *_ = assemble(mode.codes, C, np.ones(4), task.mu)
-    slip = np.zeros(4)
-    for k in mode.contacts:
-        if mode.text[k] == "S":
-            slip[k] = slip_direction(k, C, q_ddot, thdd, qdd_next, JA, GA, 0.0, s)
-    return slip
+def _rest_direction(task):
+    """Look-ahead object acceleration at rest for :func:`impending_slip` (eq. 29-30)."""
+    return np.asarray(task.q_goal, dtype=float) - np.asarray(task.q_start, dtype=float)
 
 
 def mode_matrices(
@@ -130,17 +120,17 @@ def mode_matrices(
     """
     mode = ContactMode.parse(mode)
     settings = settings or SolverSettings()
-    q, theta, q_dot, theta_dot = _state(task, q, theta, q_dot, theta_dot)
-    q_ddot = np.zeros(3) if q_ddot is None else _check_state("q_ddot", q_ddot, 3)
-    auto_slip = _impending_slip(task, mode, q, theta, q_dot, theta_dot, q_ddot, settings)
-    slip = auto_slip if slip is None else np.asarray(slip, dtype=float)
+    q, theta, q_dot, theta_dot, q_ddot = _state(task, q, theta, q_dot, theta_dot, q_ddot)
     p = task.packed()
-    C = np.zeros((4, N_FIELDS))
-    for k in range(4):
-        contact_kinematics(p, q, q_dot, theta, theta_dot, k, C[k])
+    C = contact_records(p, q, q_dot, theta, theta_dot)
+    if slip is None:
+        rest = _rest_direction(task)
+        slip = impending_slip(mode.codes, C, q_ddot, theta_dot, rest, settings.vector())
+    else:
+        slip = np.asarray(slip, dtype=float)
     GA, JA, GAmu, JAmu, *_ = assemble(mode.codes, C, slip, task.mu)
     Ma, _ = hand_dynamics(p, theta, theta_dot)
-    Mo = np.array([task.object_mass, task.object_mass, task.object_inertia])
+    Mo, _ = object_terms(p)
     return ModeMatrices(
         mode=mode,
         G_N=C[:, CF_GN : CF_GN + 3].copy(),
@@ -183,6 +173,139 @@ class FeasibilityReport:
         return self.feasible
 
 
+@njit(cache=True, error_model="numpy")
+def mode_verdict(p, codes, C, Ma, qdd, thetad, rest_direction, settings, forces):
+    """The verdict of (22)-(28), and optionally of eq. 32, for one mode at a state.
+
+    The counting conditions (22)-(23) (:func:`counting_condition`); the sliding directions of
+    eq. 10 (:func:`impending_slip`); the mode matrices of eq. 18 and eq. 12-13
+    (:func:`assemble`); the rank conditions (24)-(27) and the P-matrix condition (28) on the LCP
+    matrix of eq. 21 (:func:`condition_checks`); with ``forces``, the minimum-norm force problem
+    of eq. 32 with the right-hand side ``M_o q_ddot - g_o`` (:func:`solve_forces_closed_form`).
+
+    Args:
+        p: Packed task parameters.
+        codes: Mode codes per link, shape (4,).
+        C: Contact records of all four links at the state (:func:`contact_records`).
+        Ma: Hand inertia matrix at the state (eq. 2).
+        qdd: Object acceleration.
+        thetad: Joint velocities.
+        rest_direction: Look-ahead object acceleration at rest (:func:`impending_slip`).
+        settings: Solver settings vector.
+        forces: Also check eq. 32 when (22)-(28) hold.
+
+    Returns:
+        ``(code, sv, minor)``: the first failed equation number or failure code (0: feasible),
+        the smallest singular values of ``(J_A, J_Amu, G_A, G_Amu)`` and the smallest scaled
+        principal minor of ``A``; NaN numbers when the counting conditions fail.
+    """
+    code = counting_condition(codes)
+    if code != 0:
+        return code, np.full(4, np.nan), np.nan
+    mu = p[P_MU]
+    slip = impending_slip(codes, C, qdd, thetad, rest_direction, settings)
+    GA, JA, GAmu, JAmu, _, _, _ = assemble(codes, C, slip, mu)
+    Mo, go = object_terms(p)
+    code, sv, minor = condition_checks(GA, JA, GAmu, JAmu, Ma, Mo, settings)
+    if code == 0 and forces:
+        _, _, n_s, n_r = row_layout(codes)
+        B = friction_matrix(n_s, n_r, mu)
+        _, status, _ = solve_forces_closed_form(GAmu, B, Mo * qdd - go, n_s, n_r)
+        code = force_failure_code(status, FAIL_QP)
+    return code, sv, minor
+
+
+@njit(cache=True, error_model="numpy")
+def mode_verdicts(p, modes, q, qd, qdd, theta, thetad, rest_direction, settings, forces):
+    """:func:`mode_verdict` for several modes at one state.
+
+    The mode-independent parts, the contact kinematics of the four links (eq. 15-20) and the
+    hand dynamics (eq. 2), are computed once.
+
+    Args:
+        p: Packed task parameters.
+        modes: Mode codes, shape (n, 4), one mode per row.
+        q, qd, qdd: Object pose, velocity and acceleration.
+        theta, thetad: Joint angles and velocities.
+        rest_direction: Look-ahead object acceleration at rest (:func:`impending_slip`).
+        settings: Solver settings vector.
+        forces: Also check eq. 32 for the modes that satisfy (22)-(28).
+
+    Returns:
+        ``(codes, sv, minors)`` of shapes (n,), (n, 4), (n,): per mode, the outputs of
+        :func:`mode_verdict`.
+    """
+    C = contact_records(p, q, qd, theta, thetad)
+    Ma, _ = hand_dynamics(p, theta, thetad)
+    n = modes.shape[0]
+    codes = np.zeros(n, dtype=np.int64)
+    sv = np.zeros((n, 4))
+    minors = np.zeros(n)
+    for i in range(n):
+        code, sv_i, minor = mode_verdict(
+            p, modes[i], C, Ma, qdd, thetad, rest_direction, settings, forces
+        )
+        codes[i] = code
+        sv[i] = sv_i
+        minors[i] = minor
+    return codes, sv, minors
+
+
+def check_feasibility_batch(
+    task: TaskParams,
+    q,
+    theta,
+    modes,
+    q_dot=None,
+    theta_dot=None,
+    q_ddot=None,
+    settings: SolverSettings | None = None,
+    forces: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`check_feasibility` for several modes at one state, in one compiled call.
+
+    Args:
+        task: Task parameters.
+        q: Object pose; theta: joint angles; q_dot, theta_dot: velocities (default rest).
+        modes: Mode codes (``NONE``, ``ROLL``, ``SLIDE`` per link), shape (n, 4).
+        q_ddot: Object acceleration (default 0, at rest); settings: solver settings.
+        forces: Also check eq. 32 at the state, as :func:`check_feasibility`.
+
+    Returns:
+        ``(codes, sv, minors)`` of shapes (n,), (n, 4), (n,): per mode, the
+        :class:`FeasibilityReport`'s ``code``, ``smallest_singular_values`` and
+        ``min_principal_minor``.
+
+    Raises:
+        ValueError: for a malformed state or mode array.
+    """
+    settings = settings or SolverSettings()
+    q, theta, q_dot, theta_dot, q_ddot = _state(task, q, theta, q_dot, theta_dot, q_ddot)
+    modes = np.asarray(modes)
+    if (
+        modes.ndim != 2
+        or modes.shape[1] != 4
+        or not np.issubdtype(modes.dtype, np.integer)
+        or np.any((modes < 0) | (modes > 2))
+    ):
+        raise ValueError(
+            f"modes must be an integer array of shape (n, 4) with codes in {{0, 1, 2}}, "
+            f"got {modes.dtype} {modes.shape}"
+        )
+    return mode_verdicts(
+        task.packed(),
+        np.ascontiguousarray(modes, dtype=np.int64),
+        q,
+        q_dot,
+        q_ddot,
+        theta,
+        theta_dot,
+        _rest_direction(task),
+        settings.vector(),
+        bool(forces),
+    )
+
+
 def check_feasibility(
     task: TaskParams,
     q,
@@ -200,41 +323,23 @@ def check_feasibility(
     numbers (NaN). Then the rank conditions (24)-(27) and the P-matrix condition (28) on the
     matrices of :func:`mode_matrices`. With ``forces=True``, also the contact-force problem of
     eq. 32 at the state (``M_o q_ddot - g_o``; at a switching time the object is at rest and
-    ``q_ddot = 0``): the first instant of the segment the mode would start.
+    ``q_ddot = 0``): the first instant of the segment the mode would start. The verdict is
+    computed by :func:`mode_verdict`.
 
     Returns:
         A :class:`FeasibilityReport` naming the first failed condition and its numbers.
     """
     mode = ContactMode.parse(mode)
-    settings = settings or SolverSettings()
     counts = (mode.n_rolling, mode.n_sliding, 2 * mode.n_rolling + mode.n_sliding)
-    code = counting_condition(mode.codes)
-    if code:
-        nan = float("nan")
-        return FeasibilityReport(
-            False, code, describe_condition(code), counts, (nan, nan, nan, nan), nan
-        )
-    mm = mode_matrices(task, q, theta, mode, q_dot, theta_dot, q_ddot, settings=settings)
-    _, theta, _, theta_dot = _state(task, q, theta, q_dot, theta_dot)
-    Ma, _ = hand_dynamics(task.packed(), theta, theta_dot)
-    Mo = np.array([task.object_mass, task.object_mass, task.object_inertia])
-    code, sv, minor = condition_checks(
-        mm.G_A, mm.J_A, mm.G_Amu, mm.J_Amu, Ma, Mo, settings.vector()
+    codes, sv, minors = check_feasibility_batch(
+        task, q, theta, mode.codes[None], q_dot, theta_dot, q_ddot, settings, forces
     )
-    if code == 0 and forces:
-        qdd = np.zeros(3) if q_ddot is None else _check_state("q_ddot", q_ddot, 3)
-        go = np.array([task.object_mass * task.gravity[0], task.object_mass * task.gravity[1], 0.0])
-        _, status, _ = solve_forces_closed_form(
-            mm.G_Amu, mm.B_mu, Mo * qdd - go, mode.n_sliding, mode.n_rolling
-        )
-        code = {FORCE_OK: 0, FORCE_TENSILE: FAIL_TENSILE, FORCE_FRICTION: FAIL_FRICTION}.get(
-            int(status), FAIL_QP
-        )
+    code = int(codes[0])
     return FeasibilityReport(
         code == 0,
-        int(code),
+        code,
         "feasible" if code == 0 else describe_condition(code),
         counts,
-        tuple(float(v) for v in sv),
-        float(minor),
+        tuple(float(v) for v in sv[0]),
+        float(minors[0]),
     )

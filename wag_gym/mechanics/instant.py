@@ -1,7 +1,9 @@
 """One instant of the inverse problem (section 4.3): the pieces both solvers share.
 
-* :func:`joint_acceleration`: eq. 33 with constraint stabilisation and null-space damping;
+* :func:`joint_acceleration`: eq. 33 with constraint stabilisation and null-space damping
+  (:func:`joint_acceleration_from_records` on contact records already computed);
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
+* :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
 * :func:`counting_condition`: the counting conditions (22)-(23) of a mode.
 
@@ -28,7 +30,9 @@ from wag_gym.modes import NONE, ROLL, SLIDE
 
 __all__ = [
     "joint_acceleration",
+    "joint_acceleration_from_records",
     "slip_direction",
+    "impending_slip",
     "condition_checks",
     "counting_condition",
     "S_BAUMGARTE",
@@ -90,6 +94,23 @@ def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
     for k in range(4):
         if codes[k] != NONE:
             contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+    return joint_acceleration_from_records(codes, C, qdd, thetad, settings)
+
+
+@njit(cache=True, error_model="numpy")
+def joint_acceleration_from_records(codes, C, qdd, thetad, settings):
+    """Eq. 33 as :func:`joint_acceleration`, with the contact records ``C`` already filled.
+
+    Args:
+        codes: Mode codes per link.
+        C: Contact records of the state (the rows of the links in contact are read).
+        qdd: Object acceleration.
+        thetad: Joint velocities.
+        settings: Solver settings vector.
+
+    Returns:
+        ``(theta_dd, ok)`` as :func:`joint_acceleration`.
+    """
     GA, JA, bias, vel, gap = constraint_rows(codes, C)
     lam = settings[S_BAUMGARTE]
     rhs = rmatvec(GA, qdd)
@@ -152,6 +173,39 @@ def slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, previous, settings):
         for c in range(4):
             aT -= C[k, CF_JT + c] * th_next[c]
     return -1.0 if aT < 0.0 else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def impending_slip(codes, C, qdd, thetad, rest_direction, settings):
+    """Sliding directions (eq. 10) of a mode's sliding links at the first instant of a segment.
+
+    :func:`slip_direction` with no previous direction, the mode's joint acceleration of eq. 33
+    (:func:`joint_acceleration_from_records`) and, as the look-ahead acceleration, ``qdd`` itself
+    or, when the object is at rest (``qdd = 0``, a switching time), ``rest_direction``: the next
+    segment accelerates along the straight nominal line (eq. 29-30), ``q_goal - q_start``.
+
+    Args:
+        codes: Mode codes per link.
+        C: Contact records of the state (the rows of the links in contact are read).
+        qdd: Object acceleration.
+        thetad: Joint velocities.
+        rest_direction: Look-ahead object acceleration when ``qdd`` vanishes.
+        settings: Solver settings vector.
+
+    Returns:
+        Shape (4,): ``+-1`` for the sliding links, 0 for the others.
+    """
+    qdd_next = rest_direction
+    for r in range(3):
+        if qdd[r] != 0.0:
+            qdd_next = qdd
+    thdd, _ = joint_acceleration_from_records(codes, C, qdd, thetad, settings)
+    GA, JA, _, _, _ = constraint_rows(codes, C)
+    slip = np.zeros(4)
+    for k in range(4):
+        if codes[k] == SLIDE:
+            slip[k] = slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, 0.0, settings)
+    return slip
 
 
 @njit(cache=True, error_model="numpy")

@@ -63,10 +63,29 @@ N_EV = 8
 
 
 @njit(cache=True, error_model="numpy")
-def _object_terms(p):
+def object_terms(p):
+    """The object's diagonal inertia ``M_o`` and gravity wrench ``g_o`` (eq. 12), shape (3,)."""
     Mo = np.array([p[P_MO], p[P_MO], p[P_IO]])
     go = np.array([p[P_MO] * p[P_GX], p[P_MO] * p[P_GZ], 0.0])
     return Mo, go
+
+
+@njit(cache=True, error_model="numpy")
+def force_failure_code(status, rank_code):
+    """The failure code of a ``FORCE_*`` status of eq. 32 (0 for ``FORCE_OK``).
+
+    ``FORCE_RANK`` (``G_Amu`` without full rank, so no closed form) gives ``rank_code``: the
+    segment kernel reports it as eq. 27, the check at a switching instant as ``FAIL_QP``.
+    """
+    if status == FORCE_OK:
+        return 0
+    if status == FORCE_TENSILE:
+        return FAIL_TENSILE
+    if status == FORCE_FRICTION:
+        return FAIL_FRICTION
+    if status == FORCE_QP_INFEASIBLE:
+        return FAIL_QP
+    return rank_code
 
 
 @njit(cache=True, error_model="numpy")
@@ -140,7 +159,7 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
     slip = np.zeros(4)
     C = np.zeros((4, N_FIELDS))
     free_gap = np.full(4, np.nan)  # capsule distance of links not in contact, at the instant
-    Mo, go = _object_terms(p)
+    Mo, go = object_terms(p)
     mu = p[P_MU]
     gap_tol = settings[S_GAP_TOL]
     code = counting_condition(codes)
@@ -214,14 +233,7 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
                     free_gap[k] = capsule_gap(p, q, theta, k, C[k])
                 GAP[i, k] = free_gap[k]
         if code == 0 and fstatus != FORCE_OK:
-            if fstatus == FORCE_TENSILE:
-                code = FAIL_TENSILE
-            elif fstatus == FORCE_FRICTION:
-                code = FAIL_FRICTION
-            elif fstatus == FORCE_QP_INFEASIBLE:
-                code = FAIL_QP
-            else:
-                code = 27
+            code = force_failure_code(fstatus, 27)
             if frow >= 0:
                 fail_link = links[frow] if frow < n_s else links[n_s + (frow - n_s) % n_r]
         n = i + 1

@@ -23,9 +23,8 @@ from wag_gym.mechanics.contact import (
     CF_GAP,
     CF_S,
     CF_VT,
-    N_FIELDS,
     capsule_gap,
-    contact_kinematics,
+    contact_records,
 )
 from wag_gym.mechanics.forces import solve_forces_qp
 from wag_gym.mechanics.hand import hand_dynamics
@@ -44,15 +43,8 @@ from wag_gym.trajectory import segment_state
 __all__ = ["segment_reference"]
 
 
-def _records(p, codes, q, qd, theta, thetad):
-    C = np.zeros((4, N_FIELDS))
-    for k in range(4):
-        contact_kinematics(p, q, qd, theta, thetad, k, C[k])
-    return C
-
-
 def _theta_ddot(p, codes, q, qd, qdd, theta, thetad, s):
-    C = _records(p, codes, q, qd, theta, thetad)
+    C = contact_records(p, q, qd, theta, thetad)
     GA, JA, _, _, bias, vel, gap = assemble(codes, C, np.ones(4), 0.0)
     lam = s[S_BAUMGARTE]
     Jp = np.linalg.pinv(JA)
@@ -196,7 +188,7 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
         theta = theta + h / 6 * (thetad + 2 * thd2 + 2 * thd3 + thd4)
         thetad = thetad + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         q1, qd1, _ = segment_state(q_a, q_b, t_a, t_b, t + h)
-        C1 = _records(p, codes, q1, qd1, theta, thetad)
+        C1 = contact_records(p, q1, qd1, theta, thetad)
         if any(codes[k] == NONE and capsule_gap(p, q1, theta, k, C1[k]) <= 0.0 for k in range(4)):
             fail[:3] = FAIL_REFERENCE_EVENT, t + h, -1  # out of the reference's scope
             break
