@@ -476,7 +476,9 @@ def episode_graph(env) -> TransitionGraph:
     return graph
 
 
-def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = "") -> list[Path]:
+def episode_figures(
+    env, result, out_dir: str | Path, label: str, suffix: str = "", trajectory: bool = True
+) -> list[Path]:
     """Figures (a)-(c) and ``trajectory.csv`` of an episode just run in ``env``.
 
     Writes ``transition_graph{suffix}.png`` (the planner's graph, or with ``result=None`` the
@@ -493,6 +495,7 @@ def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = 
         out_dir: Output directory.
         label: Text added to the titles (task, policy settings).
         suffix: Added to the file names.
+        trajectory: Also write ``trajectory{suffix}.csv`` (about 0.8 MB for a 2 s episode).
 
     Returns:
         The files written.
@@ -527,7 +530,8 @@ def episode_figures(env, result, out_dir: str | Path, label: str, suffix: str = 
                 + ("; thin: torques applied in PyBullet)" if have else ")"),
             )
         )
-        path = out_dir / f"trajectory{suffix}.csv"
-        base.export_trajectory(path)
-        written.append(path)
+        if trajectory:
+            path = out_dir / f"trajectory{suffix}.csv"
+            base.export_trajectory(path)
+            written.append(path)
     return written

@@ -404,6 +404,17 @@ class SB3Policy:
             self._forward = isinstance(policy, MaskableActorCriticPolicy) and flat
             if self._forward:
                 policy.set_training_mode(False)  # what predict does on every call
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """One throw-away action on a zero observation, so that torch's one-off first-call
+        setup (about 10 ms) is counted as loading the model, not as the first task's decision
+        time."""
+        obs = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        if self._forward:
+            self._masked_mode(obs, np.ones(self.model.action_space.n, dtype=bool))
+        else:
+            self.model.predict(obs, deterministic=self.deterministic)
 
     def reset(self, env) -> None:
         """Nothing to prepare (the model is stateless between episodes)."""

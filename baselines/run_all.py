@@ -217,8 +217,8 @@ def machine_info() -> dict:
 
 
 def _figures(cfg: dict, out: Path) -> list[str]:
-    """Figures (a)-(c) and trajectory.csv on the default task: the configured planner run, then
-    the mode sequence of every ``agent`` entry, drawn the same way."""
+    """Figures (a)-(c) on the default task: the configured planner run (with its trajectory.csv),
+    then the mode sequence of every ``agent`` entry, drawn the same way."""
     p = cfg["figures"]["planner"]
     planner = PlannerPolicy(it_max=int(p["it_max"]), seed=int(p["seed"]))
     runs = [(planner, f"planner it_max = {planner.it_max}, seed {planner.seed}", "_default")]
@@ -234,8 +234,11 @@ def _figures(cfg: dict, out: Path) -> list[str]:
             label = (
                 f"default task, {what}; executed cost {record.cost:.2f}, success {record.success}"
             )
-            result = policy.result if isinstance(policy, PlannerPolicy) else None
-            files = episode_figures(env, result, out / "figures", label, suffix=suffix)
+            planner_run = isinstance(policy, PlannerPolicy)
+            result = policy.result if planner_run else None
+            files = episode_figures(
+                env, result, out / "figures", label, suffix=suffix, trajectory=planner_run
+            )
             written.extend(str(f) for f in files)
 
         evaluate(

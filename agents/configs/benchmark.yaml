@@ -9,8 +9,10 @@ env: WholeArmGrasp-v0
 physics: pybullet
 env_kwargs: {}
 
-# task seeds of the randomized family (wag_gym.envs.tasks.seeded_task): 0..19
-task_seeds: {start: 0, stop: 20}
+# task seeds of the randomized family (wag_gym.envs.tasks.seeded_task): 1000..1019, held out
+# from every agent's training (the randomized variants train on the pool 0..63, `task_pool`, and
+# evaluate during training on 10000..10009, `eval.task_seed_start`)
+task_seeds: {start: 1000, stop: 1020}
 
 baselines:
   - {name: random, kind: random, seeds: [0, 1, 2, 3, 4]}

@@ -7,7 +7,7 @@ num_timesteps: 12032
 resumed_from: null
 policy: MlpPolicy
 vec_env: subproc
-progress_bar: false
+progress_bar: true
 env_kwargs:
   physics: model
 normalize:
