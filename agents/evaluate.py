@@ -45,8 +45,9 @@ def load_policy(spec: str, policy_seed: int = 0):
     if path.suffix == ".zip" and path.is_file():
         path = path.parent
     if (path / "model.zip").is_file() and (path / "config.yaml").is_file():
-        env_id = yaml.safe_load((path / "config.yaml").read_text())["env_id"]
-        return make_policy("agent", name=path.name, run=str(path)), env_id
+        config = yaml.safe_load((path / "config.yaml").read_text())
+        name = f"{config['algo']} ({path.name})"
+        return make_policy("agent", name=name, run=str(path)), config["env_id"]
     if spec in POLICY_KINDS and spec != "agent":
         params = {"seed": policy_seed} if spec in ("random", "planner") else {}
         return make_policy(spec, **params), "WholeArmGrasp-v0"

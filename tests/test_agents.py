@@ -340,6 +340,16 @@ def test_benchmark_full_quick_trains_ranks_ships_and_evaluates(tmp_path):
     assert model.stat().st_mtime_ns == mtime and len(res["durations"]) == len(last)
 
 
+def test_benchmark_quick_evaluates_the_shipped_agents(tmp_path):
+    """The README's main job on a tiny budget, with the committed agents/pretrained/ models."""
+    from agents import benchmark
+
+    assert benchmark.main(["--quick", "--out", str(tmp_path)]) == 0
+    rows = [r for r in _rows(tmp_path / "table.csv") if r["baseline"].startswith("agent-")]
+    assert len({r["baseline"] for r in rows}) == 4
+    assert all(float(r["success_rate"]) == 1.0 for r in rows), rows
+
+
 @pytest.mark.parametrize(
     "text, match",
     [
