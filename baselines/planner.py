@@ -83,6 +83,23 @@ DISTRIBUTIONS = ("uniform", "log_uniform")
 CONSISTENCY_RTOL = 1e-9
 
 
+def found_plan_fields(result) -> dict:
+    """The JSON fields every search result shares: whether a plan was found, its requested and
+    final modes, switching times, cost (None when none was found) and segment costs.
+
+    Args:
+        result: A :class:`PlannerResult` or :class:`~baselines.policies.ExhaustiveResult`.
+    """
+    return {
+        "found": result.found,
+        "modes": list(result.modes),
+        "end_modes": list(result.end_modes),
+        "switch_times": list(result.switch_times),
+        "cost": result.cost if result.found else None,
+        "segment_costs": list(result.segment_costs),
+    }
+
+
 @dataclass
 class PlannerResult:
     """Outcome of :meth:`RandomizedPlanner.plan`.
@@ -145,12 +162,7 @@ class PlannerResult:
     def plan_summary(self) -> dict:
         """A JSON-serialisable summary (no arrays, no graph)."""
         return {
-            "found": self.found,
-            "modes": list(self.modes),
-            "end_modes": list(self.end_modes),
-            "switch_times": list(self.switch_times),
-            "cost": self.cost if self.found else None,
-            "segment_costs": list(self.segment_costs),
+            **found_plan_fields(self),
             "evaluated_cost": self.evaluated_cost if self.found else None,
             "consistent": self.consistent,
             "n_evaluations": self.n_evaluations,

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baselines.planner import PlannerResult, RandomizedPlanner
+from baselines.planner import PlannerResult, RandomizedPlanner, found_plan_fields
 from wag_gym.envs import decode_mode, mode_index
 from wag_gym.mechanics.feasibility import check_feasibility
 from wag_gym.mechanics.instant import counting_condition
@@ -424,12 +424,7 @@ class ExhaustiveResult:
     def summary(self) -> dict:
         """JSON-serialisable fields (no arrays)."""
         return {
-            "found": self.found,
-            "modes": list(self.modes),
-            "end_modes": list(self.end_modes),
-            "switch_times": list(self.switch_times),
-            "cost": self.cost if self.found else None,
-            "segment_costs": list(self.segment_costs),
+            **found_plan_fields(self),
             "grid": self.grid,
             "n_evaluations": self.n_evaluations,
             "n_prechecks": self.n_prechecks,
