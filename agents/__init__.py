@@ -1,11 +1,15 @@
 """Stable-Baselines3 / sb3-contrib agents for the WholeArmGrasp environments.
 
 * :mod:`agents.train` - the training script (``python -m agents.train --algo ppo ...``);
-* :mod:`agents.common` - config loading and merging, environment construction, the algorithm
-  registry, evaluation and the versions dump (one place each);
-* :mod:`agents.callbacks` - the tqdm progress bar, the raw-cost evaluation callback and the
-  training-episode statistics;
-* ``agents/configs/{algo}.yaml`` - the committed hyperparameters, keyed by environment id.
+* :mod:`agents.config` - the hyperparameter configs: resolution, overrides, run settings;
+* :mod:`agents.envs` - the training and evaluation environments and the evaluation of a model;
+* :mod:`agents.callbacks` - the raw-cost evaluation callback and the training-episode statistics;
+* ``agents/configs/{algo}.yaml`` - the committed hyperparameters, keyed by environment id;
+* ``agents/configs/zoo/{algo}.yml`` - the same for rl-baselines3-zoo (``python -m rl_zoo3.train``);
+* ``agents/pretrained/{env id}/`` - the shipped agents (runs of :mod:`agents.train`).
+
+The algorithm registry, the run format and the harness adapter of a trained model live one floor
+down, in :mod:`wag_gym.evaluation.sb3`, where the benchmark loads the agents from.
 
 Importing the package caps the native thread pools at one thread each (unless the variables are
 already set): on the 2-core machines this project runs on, every process (the learner and each
@@ -20,3 +24,8 @@ import os
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+
+from pathlib import Path  # noqa: E402
+
+#: The shipped pretrained agents, one run directory per environment id.
+PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"

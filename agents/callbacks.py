@@ -1,8 +1,8 @@
-"""Training callbacks: a tqdm progress bar, raw-cost evaluation and training-episode statistics.
+"""Training callbacks: raw-cost evaluation and training-episode statistics.
 
-SB3's own ``progress_bar=True`` needs ``rich``, which is not a dependency; :class:`TqdmCallback`
-does the same with tqdm. :class:`RawCostEvalCallback` replaces ``EvalCallback`` /
-``MaskableEvalCallback``: it evaluates with :mod:`baselines.harness` (masked ``predict`` for
+The progress bar is SB3's own (``learn(progress_bar=True)``, tqdm + rich).
+:class:`RawCostEvalCallback` replaces ``EvalCallback`` / ``MaskableEvalCallback``: it evaluates
+with the project's harness, :mod:`wag_gym.evaluation.harness` (masked ``predict`` for
 MaskablePPO, deterministic, on held-out tasks) and records what the benchmark reports, the raw
 executed torque cost and the success rate from ``info``, never the (possibly normalised) reward
 the learner sees.
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import math
-import sys
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -21,44 +20,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
-from tqdm import tqdm
 
-from agents.common import eval_summary, evaluate_model
+from agents.envs import eval_summary, evaluate_model
 
-__all__ = ["TqdmCallback", "RawCostEvalCallback", "EpisodeCostCallback", "EVAL_COLUMNS"]
+__all__ = ["RawCostEvalCallback", "EpisodeCostCallback", "EVAL_COLUMNS"]
 
 #: Columns of ``evaluations.csv``.
 EVAL_COLUMNS = ("timesteps", "wall_time_s", "mean_cost", "success_rate", "mean_reward")
-
-
-class TqdmCallback(BaseCallback):
-    """A tqdm progress bar over the run's env steps (continues the count when resuming)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self._bar: tqdm | None = None
-
-    def _on_training_start(self) -> None:
-        self._bar = tqdm(
-            total=int(self.locals["total_timesteps"]),
-            initial=int(self.model.num_timesteps),
-            unit="step",
-            dynamic_ncols=True,
-            mininterval=0.5 if sys.stderr.isatty() else 30.0,  # sparse lines in log files
-        )
-
-    def _on_step(self) -> bool:
-        assert self._bar is not None
-        self._bar.update(self.training_env.num_envs)
-        if self.n_calls % 50 == 0 and self.model.ep_success_buffer:
-            success = f"{np.mean(self.model.ep_success_buffer):.2f}"
-            self._bar.set_postfix(train_success=success, refresh=False)
-        return True
-
-    def _on_training_end(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None
 
 
 class RawCostEvalCallback(BaseCallback):
@@ -71,8 +39,8 @@ class RawCostEvalCallback(BaseCallback):
     ``best_model.zip`` next to the CSV.
 
     Args:
-        eval_env: The evaluation environment (:func:`agents.common.make_eval_env`).
-        task_seeds: The evaluation tasks (:func:`agents.common.eval_task_seeds`).
+        eval_env: The evaluation environment (`agents.envs.make_eval_env`).
+        task_seeds: The evaluation tasks (`agents.envs.eval_task_seeds`).
         eval_freq: Evaluate every ``eval_freq`` callback calls (``env steps / n_envs``).
         csv_path: The CSV (appended to when it exists).
         deterministic: Deterministic actions.

@@ -11,7 +11,7 @@ id (``WholeArmGraspDiscrete-v0``, ``WholeArmGraspRandomDiscrete-v0``).
 **Config.** Hyperparameters and run settings come from ``agents/configs/{algo}.yaml`` (or
 ``--config``): its ``default`` section, then the section of the env id, then every
 ``--set key=value`` (YAML values, dotted keys for nested settings: ``--set learning_rate=1e-3
---set eval.freq=1000 --set env_kwargs.task_pool=32``). See :mod:`agents.common` for the layout.
+--set eval.freq=1000 --set env_kwargs.task_pool=32``). See :mod:`agents.config` for the layout.
 
 **Outputs** in ``--out`` (default ``runs/{algo}-{env id}-s{seed}``, ``...-resumed`` with
 ``--resume``): ``progress.csv`` and TensorBoard events (SB3 logger), ``evaluations.csv``
@@ -35,7 +35,7 @@ the raw reward and rely on PPO's per-batch advantage normalisation. ``normalize.
 cost and success from ``info``.
 
 **Parallelism (2 cores).** The learner and every worker run single-threaded (``agents/__init__``
-sets ``OMP_NUM_THREADS=1`` etc. before numpy/torch load and :func:`agents.common.make_env` calls
+sets ``OMP_NUM_THREADS=1`` etc. before numpy/torch load and :func:`agents.envs.make_env` calls
 ``torch.set_num_threads(1)``; the learner calls it too). ``vec_env: subproc`` (``SubprocVecEnv``,
 spawn) is the default because it measured faster with n_envs=2 and physics="model" on the shared
 2-core machine (other jobs running): training MaskablePPO on ``WholeArmGraspDiscrete-v0`` for
@@ -62,24 +62,18 @@ import torch
 from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import VecNormalize
 
-from agents.callbacks import EpisodeCostCallback, RawCostEvalCallback, TqdmCallback
-from agents.common import (
+from agents.callbacks import EpisodeCostCallback, RawCostEvalCallback
+from agents.config import parse_overrides, resolve_config, split_config
+from agents.envs import eval_task_seeds, make_eval_env, make_train_env
+from wag_gym.evaluation.config import UsageError
+from wag_gym.evaluation.sb3 import (
     ALGOS,
-    UsageError,
     canonical_id,
-    eval_task_seeds,
     get_algo,
     load_model,
-    make_eval_env,
-    make_train_env,
-    normalized,
-    parse_overrides,
-    resolve_config,
     save_run,
     sibling_path,
-    split_config,
     write_run_info,
 )
 
@@ -139,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> Path:
     }
     write_run_info(out, config)  # now too, so that a crashed run still says what it was
 
-    # 1. Seeding and threads: one torch thread in the learner (workers: agents.common.make_env).
+    # 1. Seeding and threads: one torch thread in the learner (workers: agents.envs.make_env).
     torch.set_num_threads(1)
     set_random_seed(args.seed)
 
@@ -148,8 +142,6 @@ def main(argv: Sequence[str] | None = None) -> Path:
     gamma = float(hyper.get("gamma", 0.99))
     stats = sibling_path(args.resume, "vecnormalize") if args.resume else None
     venv = make_train_env(env_id, args.n_envs, args.seed, settings, gamma, stats)
-    if isinstance(venv, VecNormalize):
-        eval_env = normalized(eval_env, venv)
 
     # 3. The model: new from the config, or resumed from a checkpoint.
     if args.resume:
@@ -177,14 +169,13 @@ def main(argv: Sequence[str] | None = None) -> Path:
                 save_vecnormalize=True,
             )
         )
-    if settings.progress_bar:
-        callbacks.append(TqdmCallback())
 
     # 5. Train.
     model.learn(
         total_timesteps=args.timesteps,
         callback=CallbackList(callbacks),
         reset_num_timesteps=not args.resume,
+        progress_bar=settings.progress_bar,  # SB3's own (tqdm + rich)
     )
 
     # 6. Save the final model, VecNormalize statistics, resolved config and versions.
@@ -198,6 +189,12 @@ def main(argv: Sequence[str] | None = None) -> Path:
         f"{last['success_rate']:.2f}, mean cost {last['mean_cost']:.2f}; saved to {out}"
     )
     return out
+
+
+def cli() -> int:
+    """The ``wag-train`` entry point: :func:`main` with exit status 0 on success."""
+    main()
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,27 +1,22 @@
-"""Baselines for the whole-arm grasp task: the paper's randomized planner (section 4.2).
+"""Baselines for the whole-arm grasp task, above all the paper's randomized planner (section 4).
 
 - :class:`~baselines.planner.RandomizedPlanner`: subgoal generation along the nominal trajectory
   with random switching times (eq. 29-30) and selection of the cheapest sequence (eq. 31);
 - :class:`~baselines.graph.TransitionGraph`: the contact-mode transition graph it builds;
 - :mod:`baselines.policies`: the comparison baselines (random, fixed, greedy, planner,
-  exhaustive) as policies over the same environment;
-- :mod:`baselines.harness`: the one evaluation harness (:func:`~baselines.harness.evaluate`,
-  :func:`~baselines.harness.summarize`, :class:`~baselines.harness.SB3Policy`);
-- :mod:`baselines.figures`, :mod:`baselines.paper`, :mod:`baselines.run_all`,
-  :mod:`baselines.plan`: figures, the paper reproduction, the results script and the CLI
-  (imported on demand: they load matplotlib).
+  exhaustive) as :class:`~wag_gym.evaluation.policy.Policy` objects over the same environment,
+  measured by the one harness (:mod:`wag_gym.evaluation.harness`).
 """
 
 from baselines.graph import Edge, Subgoal, TransitionGraph
-from baselines.harness import EpisodeRecord, SB3Policy, evaluate, summarize
 from baselines.planner import DISTRIBUTIONS, PlannerResult, RandomizedPlanner
 from baselines.policies import (
+    POLICY_KINDS,
     ExhaustivePolicy,
     ExhaustiveResult,
     FixedPolicy,
     GreedyPolicy,
     PlannerPolicy,
-    Policy,
     RandomPolicy,
     exhaustive_search,
     make_policy,
@@ -34,7 +29,7 @@ __all__ = [
     "TransitionGraph",
     "Subgoal",
     "Edge",
-    "Policy",
+    "POLICY_KINDS",
     "RandomPolicy",
     "FixedPolicy",
     "GreedyPolicy",
@@ -43,8 +38,4 @@ __all__ = [
     "ExhaustiveResult",
     "exhaustive_search",
     "make_policy",
-    "EpisodeRecord",
-    "SB3Policy",
-    "evaluate",
-    "summarize",
 ]

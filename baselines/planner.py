@@ -69,8 +69,9 @@ from baselines.graph import Subgoal, TransitionGraph
 from wag_gym.grasp import initial_grasp
 from wag_gym.mechanics.feasibility import check_feasibility
 from wag_gym.mechanics.instant import counting_condition
-from wag_gym.mechanics.inverse import PlanResult, SolverSettings, evaluate_plan, solve_segment
+from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
 from wag_gym.modes import ContactMode, modes_for_contacts
+from wag_gym.plan import evaluate_plan
 from wag_gym.task import TaskParams
 from wag_gym.trajectory import nominal_pose
 

@@ -1,14 +1,10 @@
 """Baseline policies of WholeArmGrasp-v0, all behind one interface.
 
-Every baseline is a :class:`Policy` over the **same** environment (the native
-``WholeArmGrasp-v0`` action: ``(mode index, np.array([u], float32))``, see
-:class:`wag_gym.envs.WholeArmGraspEnv`). A policy sees the observation and the *unwrapped*
-environment, i.e. the documented planning interface: ``env.task``, ``env.grasp``, the state
-``env.t``, ``env.theta``, ``env.theta_dot``, ``env.mode``, ``env.action_masks()``,
-``env.fraction_for(t_next)``, ``env.min_segment``, ``env.max_decisions``, ``env.torque_limit``,
-``env.solver_settings`` and ``env.mask_forces``. Planning policies use the analytic model
-(:func:`wag_gym.solve_segment`, section 4.3) whatever the environment's physics; the harness
-(:mod:`baselines.harness`) measures what the environment then executes.
+Every baseline is a :class:`~wag_gym.evaluation.policy.Policy` over the **same** environment
+(the native ``WholeArmGrasp-v0`` action, see :mod:`wag_gym.evaluation.policy` for the planning
+interface a policy sees). Planning policies use the analytic model (:func:`wag_gym.solve_segment`,
+section 4.3) whatever the environment's physics; the harness (:mod:`wag_gym.evaluation.harness`)
+measures what the environment then executes.
 
 =============  ===============================================================================
 name           what it does
@@ -34,10 +30,9 @@ Conventions shared by the planning policies:
   (:func:`wag_gym.solve_segment`); and no planned torque exceeds ``env.torque_limit``.
 * **Cost** is the planned torque cost of eq. 31, ``int tau^T tau dt`` (the ``plan.cost`` of
   :func:`wag_gym.solve_segment`).
-* **Switching times to actions**: :func:`native_action` turns a desired next switching time into
-  the fraction ``env.fraction_for(t_next)`` rounded *down* to float32, so the executed time is at
-  most one float32 step (~1e-7 s) before the desired one and never crosses the final-segment
-  threshold ``t_goal - min_segment`` upward.
+* **Switching times to actions**: :func:`~wag_gym.evaluation.policy.native_action` turns a
+  desired next switching time into the fraction ``env.fraction_for(t_next)`` rounded *down* to
+  float32.
 * ``n_evaluations`` counts the policy's own calls of :func:`wag_gym.solve_segment` (inverse-problem
   evaluations) in the current episode; the environment's solve of the executed segment is not
   counted. ``planned_cost`` is the model cost the policy expects for the whole episode (None when
@@ -55,16 +50,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.planner import PlannerResult, RandomizedPlanner, found_plan_fields
-from wag_gym.envs import decode_mode, mode_index
+from wag_gym.evaluation.policy import NativeAction, Policy, native_action
 from wag_gym.mechanics.feasibility import check_feasibility
 from wag_gym.mechanics.instant import counting_condition
 from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
-from wag_gym.modes import ContactMode, modes_for_contacts
+from wag_gym.modes import ContactMode, decode_mode, mode_index, modes_for_contacts
 from wag_gym.task import TaskParams
 from wag_gym.trajectory import nominal_pose
 
 __all__ = [
-    "Policy",
     "RandomPolicy",
     "FixedPolicy",
     "GreedyPolicy",
@@ -72,7 +66,6 @@ __all__ = [
     "ExhaustivePolicy",
     "ExhaustiveResult",
     "exhaustive_search",
-    "native_action",
     "all_rolling",
     "segment_ok",
     "make_policy",
@@ -82,9 +75,6 @@ __all__ = [
 
 #: Default time grid [s] of the greedy candidates and of the exhaustive search (8 slots on 2 s).
 TIME_GRID = 0.25
-
-NativeAction = tuple[int, np.ndarray]
-
 
 def _check_int(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
@@ -106,29 +96,6 @@ def _check_grid(name: str, value, t_goal: float | None = None) -> float:
     return step
 
 
-def native_action(env, mode: ContactMode | str, t_next: float) -> NativeAction:
-    """The native action that requests ``mode`` up to the switching time ``t_next``.
-
-    Args:
-        env: The unwrapped environment (its current time is the segment's start).
-        mode: The requested mode (canonical or the paper's alias); the action's mode index is
-            :func:`wag_gym.envs.mode_index` of it.
-        t_next: Desired next switching time [s]; ``>= t_goal`` means the final segment.
-
-    Returns:
-        ``(mode index, np.array([u], float32))`` with ``u = env.fraction_for(t_next)`` rounded
-        down to float32 (see the module docstring).
-
-    Raises:
-        ValueError: if ``t_next`` is before ``env.t + env.min_segment``.
-    """
-    u = env.fraction_for(min(float(t_next), env.task.t_goal))
-    u32 = np.float32(u)
-    if float(u32) > u:
-        u32 = np.nextafter(u32, np.float32(0.0))
-    return mode_index(mode), np.array([u32], dtype=np.float32)
-
-
 def all_rolling(contacts) -> ContactMode:
     """The mode in which every contact of ``contacts`` rolls (``-R-R`` for links 1 and 3)."""
     return ContactMode("".join("R" if k in tuple(contacts) else "-" for k in range(4)))
@@ -139,42 +106,6 @@ def segment_ok(seg: PlanResult, torque_limit: float) -> bool:
     return bool(seg.feasible) and (
         len(seg.tau) == 0 or float(np.abs(seg.tau).max()) <= torque_limit
     )
-
-
-class Policy:
-    """The interface of every baseline (and of the trained agents' adapter).
-
-    Attributes:
-        name: Short name used in tables.
-        n_evaluations: Inverse-problem evaluations (:func:`wag_gym.solve_segment` calls) made by
-            the policy in the current episode, or None if it makes none worth reporting.
-        planned_cost: The model cost (eq. 31) the policy expects for the episode, or None.
-    """
-
-    name: str = "policy"
-
-    def __init__(self) -> None:
-        self.n_evaluations: int | None = None
-        self.planned_cost: float | None = None
-
-    def reset(self, env) -> None:
-        """Prepare an episode; ``env`` is the unwrapped environment just reset.
-
-        Args:
-            env: The unwrapped :class:`~wag_gym.envs.WholeArmGraspEnv`.
-        """
-
-    def act(self, obs: np.ndarray, env) -> NativeAction:
-        """The action at the current decision.
-
-        Args:
-            obs: The observation (37 floats).
-            env: The unwrapped environment.
-
-        Returns:
-            A native action ``(mode index, np.array([u], float32))``.
-        """
-        raise NotImplementedError
 
 
 class RandomPolicy(Policy):
@@ -617,28 +548,13 @@ class ExhaustivePolicy(_ReplayPolicy):
         self._set_plan(self.result.modes, ends, env)
 
 
-#: Policy kinds by name (the ``kind`` of a run_all config entry).
-def agent_policy(run: str, deterministic: bool = True):
-    """A trained agent (a ``python -m agents.train`` run directory) as a harness policy.
-
-    The model acts in its training encoding; :class:`baselines.harness.SB3Policy` decodes it for
-    the native environment, so agents and baselines share one environment and one harness.
-    """
-    from agents.common import load_run  # agents builds on baselines: import here, not above
-    from baselines.harness import SB3Policy
-
-    model, env, config = load_run(run)
-    env.close()
-    return SB3Policy(model, deterministic=deterministic, name=f"{config['algo']}")
-
-
+#: Policy kinds by name (the ``kind`` of a benchmark config entry).
 POLICY_KINDS: dict[str, Callable[..., Policy]] = {
     "random": RandomPolicy,
     "fixed": FixedPolicy,
     "greedy": GreedyPolicy,
     "planner": PlannerPolicy,
     "exhaustive": ExhaustivePolicy,
-    "agent": agent_policy,
 }
 
 
@@ -646,8 +562,7 @@ def make_policy(kind: str, name: str | None = None, **params) -> Policy:
     """Build a baseline by kind (:data:`POLICY_KINDS`) with its parameters.
 
     Args:
-        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``, ``agent``
-            (a trained run: ``params = {"run": DIR}``).
+        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``.
         name: Name shown in tables (default the kind).
         **params: Constructor arguments of the policy class.
 

@@ -17,8 +17,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents import common, train
+from agents import config as agent_config
+from agents import envs, train
 from agents.callbacks import EVAL_COLUMNS
+from experiments import benchmark, training_profile
+from wag_gym.evaluation import sb3
+from wag_gym.evaluation.config import UsageError
+from wag_gym.evaluation.harness import evaluate
 
 # Small rollouts / early learning so that a few hundred steps exercise the updates.
 FAST = {
@@ -63,7 +68,7 @@ def _rows(path: Path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
-@pytest.mark.parametrize("algo", list(common.ALGOS))
+@pytest.mark.parametrize("algo", list(sb3.ALGOS))
 def test_smoke_train_save_reload_evaluate(algo, tmp_path):
     out = train.main(_argv(algo, tmp_path / algo))
     for name in ("model.zip", "config.yaml", "versions.json", "progress.csv", "best_model.zip"):
@@ -83,16 +88,15 @@ def test_smoke_train_save_reload_evaluate(algo, tmp_path):
     assert set(versions) >= {"python", "numpy", "torch", "sb3", "sb3-contrib", "gymnasium"}
     assert {"pybullet", "wag_gym"} <= set(versions)
 
-    model, env, _ = common.load_run(out)
-    assert model.num_timesteps == 256
-    first = common.evaluate_model(model, env, [None, None])
-    again = common.evaluate_model(model, env, [None, None])
+    policy = sb3.load_agent(out)
+    assert policy.model.num_timesteps == 256
+    first = evaluate(policy, config["env_id"], [None, None], physics="model")
+    again = evaluate(policy, "WholeArmGrasp-v0", [None, None], physics="model")  # any id
     assert [r.cost for r in first] == [r.cost for r in again]
     assert [r.success for r in first] == [r.success for r in again]
-    summary = common.eval_summary(first, env.unwrapped.reward_scale)
+    summary = envs.eval_summary(first, 0.01)
     assert summary["mean_reward"] <= -0.99  # every plan costs more than 99 raw (-0.01 each)
     assert math.isnan(summary["mean_cost"]) or summary["mean_cost"] > 99.0
-    env.close()
 
 
 def test_random_family_evaluates_held_out_tasks_deterministically(tmp_path):
@@ -105,12 +109,12 @@ def test_random_family_evaluates_held_out_tasks_deterministically(tmp_path):
             sets=["env_kwargs.task_pool=4", "eval.n_episodes=3", "checkpoint.freq=0"],
         )
     )
-    model, env, config = common.load_run(out)
-    seeds = common.eval_task_seeds(config["env_id"], common.run_settings(config))
+    config = sb3.read_run_config(out)
+    policy = sb3.load_agent(out)
+    seeds = envs.eval_task_seeds(config["env_id"], agent_config.run_settings(config))
     assert seeds == [10_000, 10_001, 10_002]
-    first = [r.cost for r in common.evaluate_model(model, env, seeds)]
-    assert first == [r.cost for r in common.evaluate_model(model, env, seeds)]
-    env.close()
+    first = [r.cost for r in evaluate(policy, "WholeArmGrasp-v0", seeds, physics="model")]
+    assert first == [r.cost for r in evaluate(policy, config["env_id"], seeds, physics="model")]
 
 
 def test_eval_tasks_must_be_held_out_of_the_training_pool(tmp_path, capsys):
@@ -130,7 +134,7 @@ def test_resume_continues_timesteps_and_vecnormalize(tmp_path):
     sets = ["normalize.enabled=true"]
     first = train.main(_argv("ppo", tmp_path / "first", sets=sets))
     checkpoint = first / "checkpoints" / "rl_model_128_steps.zip"
-    assert common.sibling_path(checkpoint, "vecnormalize").is_file()
+    assert sb3.sibling_path(checkpoint, "vecnormalize").is_file()
     assert (first / "vecnormalize.pkl").is_file()
 
     resumed = train.main(
@@ -139,23 +143,23 @@ def test_resume_continues_timesteps_and_vecnormalize(tmp_path):
     config = yaml.safe_load((resumed / "config.yaml").read_text())
     assert config["num_timesteps"] == 256 and config["resumed_from"] == str(checkpoint)
     assert [int(r["timesteps"]) for r in _rows(resumed / "evaluations.csv")] == [256]
-    model, env, _ = common.load_run(resumed)
-    assert model.num_timesteps == 256
+    policy = sb3.load_agent(resumed)
+    assert policy.model.num_timesteps == 256
     # the statistics continued from the checkpoint's (~130 samples) instead of starting afresh
     with (resumed / "vecnormalize.pkl").open("rb") as fh:
         assert pickle.load(fh).obs_rms.count > 200
-    env.close()
+    assert policy.obs_normalizer.obs_rms.count > 200  # and the policy normalises with them
 
 
 def test_off_policy_resume_loads_the_replay_buffer(tmp_path):
     sets = ["checkpoint.save_replay_buffer=true"]
     first = train.main(_argv("dqn", tmp_path / "first", sets=sets))
     checkpoint = first / "checkpoints" / "rl_model_256_steps.zip"
-    assert common.sibling_path(checkpoint, "replay_buffer").is_file()
+    assert sb3.sibling_path(checkpoint, "replay_buffer").is_file()
     resumed = train.main(
         [*_argv("dqn", tmp_path / "resumed", steps=128, sets=sets), "--resume", str(checkpoint)]
     )
-    model = common.load_model(common.ALGOS["dqn"], resumed / "model.zip")
+    model = sb3.load_model(sb3.ALGOS["dqn"], resumed / "model.zip")
     assert model.num_timesteps == 384
     # 127 transitions per env at the checkpoint (saved before the last step's is stored) + 64
     assert model.replay_buffer.size() == 127 + 64
@@ -216,38 +220,40 @@ def test_cli_exit_status_in_a_subprocess():
 
 
 def test_config_layers_and_overrides():
-    overrides = common.parse_overrides(
+    overrides = agent_config.parse_overrides(
         ["learning_rate=1e-3", "eval.freq=500", "policy_kwargs.net_arch=[32, 32]", "x.y=true"]
     )
     assert overrides[0] == ("learning_rate", 1e-3)
-    config = common.resolve_config("maskable_ppo", "wag_gym:WholeArmGraspRandomDiscrete-v0")
+    config = agent_config.resolve_config("maskable_ppo", "wag_gym:WholeArmGraspRandomDiscrete-v0")
     assert config["env_kwargs"] == {"physics": "model", "task_pool": 64}  # default <- section
-    config = common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", None, overrides)
+    config = agent_config.resolve_config(
+        "maskable_ppo", "WholeArmGraspDiscrete-v0", None, overrides
+    )
     assert config["learning_rate"] == 1e-3 and config["eval"]["freq"] == 500
     assert config["eval"]["n_episodes"] == 10  # siblings of an overridden key are kept
     assert config["policy_kwargs"]["net_arch"] == [32, 32] and config["x"] == {"y": True}
 
 
-@pytest.mark.parametrize("algo", list(common.ALGOS))
+@pytest.mark.parametrize("algo", list(sb3.ALGOS))
 def test_committed_configs_resolve_for_every_allowed_id(algo):
-    spec = common.ALGOS[algo]
+    spec = sb3.ALGOS[algo]
     for env_id in spec.env_ids:
-        settings, hyper = common.split_config(spec, common.resolve_config(algo, env_id))
+        settings, hyper = agent_config.split_config(spec, agent_config.resolve_config(algo, env_id))
         assert settings.env_kwargs["physics"] == "model" and "learning_rate" in hyper
 
 
 def test_config_file_sections_must_be_env_ids(tmp_path):
     path = tmp_path / "custom.yaml"
     path.write_text("default:\n  learning_rate: 1.0e-4\nWholeArmGraspDiscrete-v0:\n  n_steps: 32\n")
-    config = common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
+    config = agent_config.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
     assert config == {"learning_rate": 1e-4, "n_steps": 32}
     path.write_text("default: {}\nWholeArmGraspDiscrete: {}\n")
-    with pytest.raises(common.UsageError, match="not 'default' or env ids"):
-        common.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
+    with pytest.raises(UsageError, match="not 'default' or env ids"):
+        agent_config.resolve_config("maskable_ppo", "WholeArmGraspDiscrete-v0", path)
 
 
 def test_evaluate_cli_runs_agents_and_baselines_through_one_harness(tmp_path, capsys):
-    from agents import evaluate as ev
+    from experiments import evaluate as ev
 
     run = train.main(_argv("maskable_ppo", tmp_path / "run", steps=128))
     capsys.readouterr()
@@ -284,16 +290,14 @@ def test_benchmark_full_quick_trains_ranks_ships_and_evaluates(tmp_path):
     """The whole --full pipeline on a tiny budget: every run trained, curves written, the best
     algorithm of each variant (by the documented rule, recomputed here) shipped and benchmarked
     with its mode-sequence figure."""
-    from agents import benchmark, full
-
     dirs = {k: tmp_path / k for k in ("runs", "curves", "pre", "bench")}
     argv = ["--full", "--quick", "--runs", str(dirs["runs"]), "--curves-out", str(dirs["curves"])]
     argv += ["--pretrained-dir", str(dirs["pre"]), "--out", str(dirs["bench"])]
     assert benchmark.main(argv) == 0
 
-    cfg = full.load_full_config(full.FULL_CONFIG, quick=True)
+    cfg = training_profile.load_profile_config(quick=True)
     rows = _rows(dirs["curves"] / "curves.csv")
-    assert tuple(rows[0]) == full.CURVE_COLUMNS
+    assert tuple(rows[0]) == training_profile.CURVE_COLUMNS
     last = {}
     for r in rows:  # rows of a run are in step order: keep its final evaluation
         last[(r["algo"], r["env_id"])] = r
@@ -323,10 +327,10 @@ def test_benchmark_full_quick_trains_ranks_ships_and_evaluates(tmp_path):
         assert (dirs["curves"] / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     table = _rows(dirs["bench"] / "table.csv")
-    names = {r["baseline"] for r in table}
+    names = {r["policy"] for r in table}
     assert {"agent-discrete", "agent-box", "agent-random-discrete", "planner-10"} <= names
     for r in table:
-        if r["baseline"].startswith("agent-") and r["task_set"] == "default":
+        if r["policy"].startswith("agent-") and r["task_set"] == "default":
             assert float(r["success_rate"]) == 1.0, r
     assert (dirs["bench"] / "figures" / "transition_graph_agent-discrete.png").is_file()
     assert "agents/pretrained" not in (dirs["bench"] / "table.md").read_text()
@@ -334,19 +338,22 @@ def test_benchmark_full_quick_trains_ranks_ships_and_evaluates(tmp_path):
     # --reuse keeps finished runs (no retraining: the models are untouched)
     model = dirs["runs"] / f"{cfg['fixed'][0]['algo']}-{cfg['fixed'][0]['env_id']}-s0" / "model.zip"
     mtime = model.stat().st_mtime_ns
-    res = full.run_full(
-        full.FULL_CONFIG, dirs["runs"], dirs["curves"], dirs["pre"], quick=True, reuse=True
+    res = training_profile.run_full(
+        training_profile.PROFILE_CONFIG,
+        dirs["runs"],
+        dirs["curves"],
+        dirs["pre"],
+        quick=True,
+        reuse=True,
     )
     assert model.stat().st_mtime_ns == mtime and len(res["durations"]) == len(last)
 
 
 def test_benchmark_quick_evaluates_the_shipped_agents(tmp_path):
     """The README's main job on a tiny budget, with the committed agents/pretrained/ models."""
-    from agents import benchmark
-
     assert benchmark.main(["--quick", "--out", str(tmp_path)]) == 0
-    rows = [r for r in _rows(tmp_path / "table.csv") if r["baseline"].startswith("agent-")]
-    assert len({r["baseline"] for r in rows}) == 4
+    rows = [r for r in _rows(tmp_path / "table.csv") if r["policy"].startswith("agent-")]
+    assert len({r["policy"] for r in rows}) == 4
     assert all(float(r["success_rate"]) == 1.0 for r in rows), rows
 
 
@@ -364,10 +371,8 @@ def test_benchmark_quick_evaluates_the_shipped_agents(tmp_path):
         ("fixed: [{algo: ppo, env_id: WholeArmGraspBox-v0, timesteps: 0}]\n", "timesteps"),
     ],
 )
-def test_full_config_errors_name_the_bad_value(tmp_path, text, match):
-    from agents import full
-
-    path = tmp_path / "full.yaml"
+def test_profile_config_errors_name_the_bad_value(tmp_path, text, match):
+    path = tmp_path / "profile.yaml"
     path.write_text(text)
-    with pytest.raises(common.UsageError, match=match):
-        full.load_full_config(path)
+    with pytest.raises(UsageError, match=match):
+        training_profile.load_profile_config(path)

@@ -1,4 +1,5 @@
-"""The comparison baselines, the evaluation harness, the figures, the CLI and run_all --quick."""
+"""The comparison baselines, the evaluation harness, the figures, the planner CLI, the benchmark
+--quick and the paper reproduction."""
 
 from __future__ import annotations
 
@@ -14,24 +15,6 @@ import numpy as np
 import pytest
 
 import wag_gym  # noqa: F401  (registers the environments)
-from baselines import paper
-from baselines.figures import (
-    episode_figures,
-    mode_label,
-    plot_forces,
-    plot_snapshots,
-    plot_transition_graph,
-)
-from baselines.harness import (
-    RECORD_FIELDS,
-    EpisodeRecord,
-    SB3Policy,
-    evaluate,
-    summarize,
-    write_records_csv,
-    write_summary_json,
-)
-from baselines.plan import main as plan_main
 from baselines.policies import (
     ExhaustivePolicy,
     FixedPolicy,
@@ -40,10 +23,28 @@ from baselines.policies import (
     RandomPolicy,
     exhaustive_search,
     make_policy,
-    native_action,
 )
-from baselines.run_all import load_config
-from baselines.run_all import run as run_all
+from experiments import paper
+from experiments.benchmark import load_benchmark_config
+from experiments.benchmark import run as run_benchmark
+from experiments.figures import (
+    episode_figures,
+    mode_label,
+    plot_forces,
+    plot_snapshots,
+    plot_transition_graph,
+)
+from experiments.run_planner import main as plan_main
+from wag_gym.evaluation.harness import (
+    RECORD_FIELDS,
+    EpisodeRecord,
+    evaluate,
+    summarize,
+    write_records_csv,
+    write_summary_json,
+)
+from wag_gym.evaluation.policy import native_action
+from wag_gym.evaluation.sb3 import SB3Policy
 from wag_gym.modes import ContactMode
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -239,7 +240,7 @@ def test_sb3_adapter_passes_or_decodes_the_models_actions():
 
 
 def test_episode_graph_is_the_episodes_mode_sequence(model_env, tmp_path):
-    from baselines.figures import episode_graph
+    from experiments.figures import episode_graph
 
     graphs = []
     policy = FixedPolicy(n_segments=4)
@@ -324,7 +325,7 @@ def test_plan_cli_runs_and_writes(tmp_path, capsys):
 
 def test_plan_cli_no_traceback_in_a_subprocess():
     proc = subprocess.run(
-        [sys.executable, "-m", "baselines.plan", "--task", "random:x"],
+        [sys.executable, "-m", "experiments.run_planner", "--task", "random:x"],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -335,9 +336,9 @@ def test_plan_cli_no_traceback_in_a_subprocess():
     assert "Traceback" not in proc.stderr and proc.stderr.strip().count("\n") == 0
 
 
-def test_run_all_quick(tmp_path):
-    res = run_all(out=tmp_path / "baselines", quick=True, paper_out=tmp_path / "paper")
-    out = tmp_path / "baselines"
+def test_benchmark_quick(tmp_path):
+    res = run_benchmark(out=tmp_path / "benchmark", quick=True)
+    out = tmp_path / "benchmark"
     for name in ("table.md", "table.csv", "records.csv", "summary.json"):
         assert (out / name).stat().st_size > 0
     for name in ("transition_graph_default", "snapshots_default", "forces_default"):
@@ -345,20 +346,32 @@ def test_run_all_quick(tmp_path):
     table = (out / "table.md").read_text()
     assert "machine:" in table and "total run time" in table and "exhaustive" in table
     rows = list(csv.DictReader((out / "table.csv").open()))
-    cfg = load_config(quick=True)
-    assert len(rows) == 2 * len(cfg["baselines"])
-    assert {r["baseline"] for r in rows} == {e["name"] for e in cfg["baselines"]}
+    cfg = load_benchmark_config(quick=True)
+    assert len(rows) == 2 * len(cfg["policies"])
+    assert {r["policy"] for r in rows} == {e["name"] for e in cfg["policies"]}
     assert res["meta"]["physics"] == "pybullet"
+    for name in ("agent-discrete", "agent-random-box"):  # every shipped agent is drawn
+        assert _is_png(out / "figures" / f"transition_graph_{name}.png")
+
+
+def test_paper_quick(tmp_path):
+    assert paper.main(["--quick", "--out", str(tmp_path / "paper")]) == 0
     assert (tmp_path / "paper" / "report.md").read_text().startswith("# Paper reproduction")
 
 
 def test_config_errors(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("baselines:\n  - {kind: teleport}\n")
+    bad.write_text("policies:\n  - {kind: teleport}\n")
     with pytest.raises(ValueError, match="teleport"):
-        load_config(bad)
+        load_benchmark_config(bad)
     with pytest.raises(ValueError, match="does not exist"):
-        load_config(tmp_path / "missing.yaml")
+        load_benchmark_config(tmp_path / "missing.yaml")
+    bad.write_text("policies: [{kind: fixed}]\nquick: {frobnicate: 1}\n")
+    with pytest.raises(ValueError, match="unknown quick keys"):
+        load_benchmark_config(bad)
+    bad.write_text("policies: [{kind: fixed}\n")
+    with pytest.raises(ValueError, match="not valid YAML"):
+        load_benchmark_config(bad)
 
 
 def test_paper_mode_types_and_sequence_scan(task, grasp):

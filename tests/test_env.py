@@ -17,8 +17,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import wag_gym
-from wag_gym.envs import ENV_IDS, mode_index
-from wag_gym.plan import trajectory_columns
+from wag_gym.envs import ENV_IDS
+from wag_gym.export import trajectory_columns, write_episode_csv
+from wag_gym.modes import mode_index
 
 ROLL = (mode_index("-R-R"), np.array([1.0], dtype=np.float32))  # one all-rolling segment
 
@@ -106,7 +107,7 @@ def test_same_seed_and_actions_are_bit_identical_and_envs_independent():
 
 _DIGEST = """
 import hashlib, json, numpy as np, gymnasium as gym, wag_gym
-from wag_gym.envs import mode_index
+from wag_gym.modes import mode_index
 env = gym.make("WholeArmGrasp-v0")
 h = hashlib.sha256()
 obs, info = env.reset(seed=0)
@@ -317,7 +318,7 @@ def test_export_trajectory(tmp_path):
     env.step(_act("-R-R", 0.4))
     env.step(_act("-R-R", 1.0))
     path = tmp_path / "episode.csv"
-    env.export_trajectory(path)
+    write_episode_csv(env, path)
     lines = path.read_text().splitlines()
     header = lines[0].split(",")
     extra = (

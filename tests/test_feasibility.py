@@ -22,8 +22,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from wag_gym.envs.tasks import seeded_task
-from wag_gym.envs.whole_arm_grasp import N_MODES, _canonical, decode_mode
+from wag_gym.envs.task_family import seeded_task
 from wag_gym.mechanics.assembly import assemble, friction_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_GN,
@@ -59,7 +58,7 @@ from wag_gym.mechanics.instant import (
     slip_direction,
 )
 from wag_gym.mechanics.inverse import SolverSettings
-from wag_gym.modes import SLIDE, ContactMode, modes_for_contacts
+from wag_gym.modes import N_MODES, SLIDE, ContactMode, decode_mode, is_canonical, modes_for_contacts
 from wag_gym.task import DEFAULT_TASK
 
 SETTINGS = SolverSettings()
@@ -74,7 +73,7 @@ def _rest(task):
 def _reference_mask(env) -> np.ndarray:
     """``action_masks()`` built mode by mode with ``check_feasibility`` (the rule as documented)."""
     contacts = env.mode.contacts
-    canon = [i for i in range(N_MODES) if _canonical(i, contacts)]
+    canon = [i for i in range(N_MODES) if is_canonical(i, contacts)]
     mask = np.zeros(N_MODES, dtype=bool)
     counting = np.zeros(N_MODES, dtype=bool)
     for i in canon:
@@ -82,7 +81,7 @@ def _reference_mask(env) -> np.ndarray:
         if counting_condition(mode.codes):
             continue
         counting[i] = True
-        mask[i] = env._feasibility(mode).feasible
+        mask[i] = check_feasibility(mode=mode, **env._check_args()).feasible
     if not mask.any():
         mask = counting if counting.any() else np.isin(np.arange(N_MODES), canon)
     return mask
@@ -280,23 +279,25 @@ def test_masks_equal_the_mode_by_mode_rule(visited):
 def test_masks_fall_back_to_the_counting_conditions():
     env = gym.make("WholeArmGrasp-v0", physics="model").unwrapped
     env.reset(seed=0)
-    env._set_task(DEFAULT_TASK.replace(mu=0.01), env.grasp)  # no mode holds the object
+    env.task = DEFAULT_TASK.replace(mu=0.01)  # no mode holds the object
     mask = env.action_masks()
     assert set(np.flatnonzero(mask)) == {0, 2, 8}  # -R-R, -S-R, -R-S pass (22)-(23)
     np.testing.assert_array_equal(mask, _reference_mask(env))
 
 
 def test_wrappers_decode_with_the_masks():
-    box = gym.make("WholeArmGraspBox-v0", physics="model").unwrapped
+    box = gym.make("WholeArmGraspBox-v0", physics="model")
     box.reset(seed=0)
-    allowed = np.flatnonzero(box.action_masks())
+    allowed = np.flatnonzero(box.unwrapped.action_masks())
     scores = -np.ones(N_MODES + 1)
     scores[3] = 1.0  # the best score on a masked-out index
     scores[allowed[-1]] = 0.5
-    assert box.decode(scores)[0] == allowed[-1]
-    disc = gym.make("WholeArmGraspDiscrete-v0", physics="model").unwrapped
+    assert box.get_wrapper_attr("action")(scores)[0] == allowed[-1]
+    disc = gym.make("WholeArmGraspDiscrete-v0", physics="model")
     disc.reset(seed=0)
-    np.testing.assert_array_equal(disc.action_masks(), np.repeat(box.action_masks(), disc.bins))
+    masks = disc.get_wrapper_attr("action_masks")()
+    bins = disc.get_wrapper_attr("bins")
+    np.testing.assert_array_equal(masks, np.repeat(box.unwrapped.action_masks(), bins))
 
 
 def test_batch_checks_its_inputs():

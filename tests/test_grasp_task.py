@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import wag_gym as wg
+from wag_gym.export import trajectory_columns
 from wag_gym.grasp import required_friction
 from wag_gym.mechanics.contact import N_FIELDS, capsule_gap, contact_kinematics
 from wag_gym.plan import main as plan_main
-from wag_gym.plan import trajectory_columns
 
 
 def test_default_task_is_the_papers(task):

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 import torch
 
-from baselines.harness import SB3Policy, evaluate
+from wag_gym.evaluation.harness import evaluate
+from wag_gym.evaluation.sb3 import SB3Policy
 
 
 @pytest.fixture(scope="module")

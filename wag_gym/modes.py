@@ -19,7 +19,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ContactMode", "NONE", "ROLL", "SLIDE", "mode_types", "type_label", "modes_for_contacts"]
+__all__ = [
+    "ContactMode",
+    "NONE",
+    "ROLL",
+    "SLIDE",
+    "mode_types",
+    "type_label",
+    "modes_for_contacts",
+    "N_MODES",
+    "decode_mode",
+    "mode_index",
+    "is_canonical",
+]
 
 NONE, ROLL, SLIDE = 0, 1, 2
 _CHARS = {"-": NONE, "R": ROLL, "S": SLIDE}
@@ -175,3 +187,40 @@ def modes_for_contacts(contacts) -> list[ContactMode]:
             chars[k] = c
         out.append(ContactMode("".join(chars)))
     return out
+
+
+# ---------------------------------------------------------------------------- action encoding
+#: Number of mode indices of the environment's action: bit ``k`` of an index means "link ``k``
+#: slides" (if it is in contact), clear means it rolls.
+N_MODES = 16
+
+
+def decode_mode(index: int, contacts: tuple[int, ...]) -> ContactMode:
+    """The contact mode of action index ``index`` for the links in contact.
+
+    Bit ``k`` of ``index`` set means link ``k`` slides, clear means it rolls; links not in
+    contact are ``-`` whatever their bit. Several indices therefore name the same mode; the
+    *canonical* one has the bits of links not in contact clear (:func:`is_canonical`).
+
+    >>> str(decode_mode(8, (1, 3)))
+    '-R-S'
+    """
+    chars = ["-"] * 4
+    for k in contacts:
+        chars[k] = "S" if (int(index) >> k) & 1 else "R"
+    return ContactMode("".join(chars))
+
+
+def mode_index(mode: ContactMode | str) -> int:
+    """The canonical action index of a mode (bit k set where link k slides).
+
+    >>> mode_index("-R-S")
+    8
+    """
+    mode = ContactMode.parse(mode)
+    return sum(1 << k for k, c in enumerate(mode.text) if c == "S")
+
+
+def is_canonical(index: int, contacts: tuple[int, ...]) -> bool:
+    """Whether ``index`` has the bits of the links not in ``contacts`` clear."""
+    return all(not (int(index) >> k) & 1 for k in range(4) if k not in contacts)

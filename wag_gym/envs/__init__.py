@@ -13,38 +13,51 @@ id                                      action space
 ======================================  =====================================================
 
 Every id accepts the keyword arguments of :class:`WholeArmGraspEnv` (``physics="model"`` for the
-analytic-only variant, ``render_mode``, ...).
+analytic-only variant, ``render_mode``, ...); the encoded ids are the native env inside an
+action wrapper of :mod:`wag_gym.envs.encodings` (``bins`` for Discrete, ``masked_decoding`` for
+Box), so ``env.unwrapped`` is always the native :class:`WholeArmGraspEnv`.
 """
 
 from __future__ import annotations
 
 import gymnasium as gym
 
-from wag_gym.envs.whole_arm_grasp import N_MODES, WholeArmGraspEnv, decode_mode, mode_index
-from wag_gym.envs.wrappers import BoxActionEnv, DiscreteActionEnv, ParameterizedActionEnv
+from wag_gym.envs.encodings import (
+    BoxActions,
+    DiscreteActions,
+    ParameterizedActions,
+    decode_box,
+    decode_discrete,
+)
+from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
 
 __all__ = [
     "WholeArmGraspEnv",
-    "BoxActionEnv",
-    "DiscreteActionEnv",
-    "ParameterizedActionEnv",
-    "N_MODES",
-    "decode_mode",
-    "mode_index",
+    "BoxActions",
+    "DiscreteActions",
+    "ParameterizedActions",
+    "decode_box",
+    "decode_discrete",
     "ENV_IDS",
 ]
 
+_ENTRY = {
+    "native": "wag_gym.envs.whole_arm_grasp:WholeArmGraspEnv",
+    "box": "wag_gym.envs.encodings:make_box_env",
+    "discrete": "wag_gym.envs.encodings:make_discrete_env",
+    "param": "wag_gym.envs.encodings:make_parameterized_env",
+}
 _IDS = {
-    "WholeArmGrasp-v0": ("WholeArmGraspEnv", {}),
-    "WholeArmGraspBox-v0": ("BoxActionEnv", {}),
-    "WholeArmGraspDiscrete-v0": ("DiscreteActionEnv", {}),
-    "WholeArmGraspParam-v0": ("ParameterizedActionEnv", {}),
-    "WholeArmGraspRandom-v0": ("WholeArmGraspEnv", {"task_family": "random"}),
-    "WholeArmGraspRandomBox-v0": ("BoxActionEnv", {"task_family": "random"}),
-    "WholeArmGraspRandomDiscrete-v0": ("DiscreteActionEnv", {"task_family": "random"}),
+    "WholeArmGrasp-v0": ("native", {}),
+    "WholeArmGraspBox-v0": ("box", {}),
+    "WholeArmGraspDiscrete-v0": ("discrete", {}),
+    "WholeArmGraspParam-v0": ("param", {}),
+    "WholeArmGraspRandom-v0": ("native", {"task_family": "random"}),
+    "WholeArmGraspRandomBox-v0": ("box", {"task_family": "random"}),
+    "WholeArmGraspRandomDiscrete-v0": ("discrete", {"task_family": "random"}),
 }
 ENV_IDS = tuple(_IDS)
 
-for _id, (_entry, _kwargs) in _IDS.items():
+for _id, (_encoding, _kwargs) in _IDS.items():
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point=f"wag_gym.envs:{_entry}", kwargs=_kwargs)
+        gym.register(id=_id, entry_point=_ENTRY[_encoding], kwargs=_kwargs)

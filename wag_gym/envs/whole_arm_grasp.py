@@ -10,41 +10,25 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from wag_gym.envs.physics import SegmentOutcome, make_physics
+from wag_gym.envs.rendering import HumanWindow, check_render_size, render_frame
+from wag_gym.failures import FailureCode
 from wag_gym.grasp import Grasp, initial_grasp
-from wag_gym.mechanics.feasibility import check_feasibility, check_feasibility_batch
+from wag_gym.mechanics.feasibility import (
+    check_feasibility,
+    check_feasibility_batch,
+    mode_matrices,
+)
 from wag_gym.mechanics.instant import counting_condition
 from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
-from wag_gym.modes import ContactMode
+from wag_gym.modes import N_MODES, ContactMode, decode_mode, is_canonical
 from wag_gym.task import DEFAULT_TASK, TaskParams
+from wag_gym.trajectory import nominal_pose
 
-__all__ = ["WholeArmGraspEnv", "N_MODES", "decode_mode", "mode_index"]
+__all__ = ["WholeArmGraspEnv", "Segment"]
 
-N_MODES = 16  # bit k of the mode index: link k slides (if it is in contact), else it rolls
 OBS_SIZE = 37
-_COLORS = {"-": (0.55, 0.55, 0.55, 1.0), "R": (0.15, 0.35, 0.85, 1.0), "S": (0.95, 0.5, 0.1, 1.0)}
-
-
-def decode_mode(index: int, contacts: tuple[int, ...]) -> ContactMode:
-    """The contact mode of action index ``index`` for the links in contact.
-
-    Bit ``k`` of ``index`` set means link ``k`` slides, clear means it rolls; links not in
-    contact are ``-`` whatever their bit. Several indices therefore name the same mode; the
-    *canonical* one has the bits of links not in contact clear (see ``action_masks``).
-    """
-    chars = ["-"] * 4
-    for k in contacts:
-        chars[k] = "S" if (int(index) >> k) & 1 else "R"
-    return ContactMode("".join(chars))
-
-
-def mode_index(mode: ContactMode | str) -> int:
-    """The canonical action index of a mode (bit k set where link k slides)."""
-    mode = ContactMode.parse(mode)
-    return sum(1 << k for k, c in enumerate(mode.text) if c == "S")
-
-
-def _canonical(index: int, contacts: tuple[int, ...]) -> bool:
-    return all(not (int(index) >> k) & 1 for k in range(4) if k not in contacts)
+_TASK_FAMILIES = ("default", "random")
 
 
 @functools.cache
@@ -55,16 +39,48 @@ def _candidates(contacts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.n
         ``(canonical, counted, codes)``: index arrays and the mode codes of ``counted``, shape
         (len(counted), 4). Shared between calls: not to be modified.
     """
-    canonical = [i for i in range(N_MODES) if _canonical(i, contacts)]
+    canonical = [i for i in range(N_MODES) if is_canonical(i, contacts)]
     counted = [i for i in canonical if counting_condition(decode_mode(i, contacts).codes) == 0]
     codes = np.array([decode_mode(i, contacts).codes for i in counted], dtype=np.int64)
     return np.array(canonical), np.array(counted, dtype=np.int64), codes.reshape(-1, 4)
 
 
+def _check_real(name: str, value, minimum: float = 0.0) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(value, bool) or not math.isfinite(v) or v < minimum:
+        raise ValueError(f"{name} must be a finite number >= {minimum:g}, got {value!r}")
+    return v
+
+
+def _check_tolerance(value) -> tuple[float, float]:
+    try:
+        pos, ang = (float(v) for v in value)
+        ok = all(math.isfinite(v) and v > 0 for v in (pos, ang))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(
+            "goal_tolerance must be two finite tolerances > 0, (position [m], angle [rad]), "
+            f"got {value!r}"
+        )
+    return pos, ang
+
+
 @dataclass
-class _Segment:
+class Segment:
+    """One executed segment of an episode.
+
+    Attributes:
+        plan: The model's plan of the segment (:func:`~wag_gym.mechanics.inverse.solve_segment`).
+        execution: PyBullet's :class:`~wag_gym.sim.executor.ExecutionResult` (None with the
+            model physics).
+    """
+
     plan: PlanResult
-    execution: object | None  # ExecutionResult in PyBullet, None with the model only
+    execution: object | None
 
 
 class WholeArmGraspEnv(gym.Env):
@@ -80,7 +96,8 @@ class WholeArmGraspEnv(gym.Env):
     joint motion, contact forces, joint torques) and, by default, **executes it in PyBullet**
     with the planned torques as feedforward plus PD tracking of the planned joint trajectory
     (:mod:`wag_gym.sim.executor`). Links that touch the object during a segment join the mode
-    ("contacts never break").
+    ("contacts never break"). ``step`` reads decode -> check -> plan -> run -> bookkeeping; the
+    run is the physics backend's (:mod:`wag_gym.envs.physics`).
 
     ## Action Space
     ``Tuple((Discrete(16), Box(0, 1, (1,), float32)))``:
@@ -98,8 +115,11 @@ class WholeArmGraspEnv(gym.Env):
     purpose: on the default task (22)-(28) hold for every mode that passes the counting at every
     switching state, while the force problem at rest rules out, e.g., ``-R-S`` before about
     1 s; ``mask_forces=False`` gives the paper's conditions alone. The same check decides
-    whether the chosen mode is feasible at ``t_j``. The SB3-ready encodings are wrappers:
-    :mod:`wag_gym.envs.wrappers`.
+    whether the chosen mode is feasible at ``t_j``. The SB3-ready encodings are
+    ``gymnasium.ActionWrapper`` wrappers that apply to any variant: :mod:`wag_gym.envs.encodings`.
+
+    The switching fraction may be given at any float precision (a float32 array as sampled from
+    the space, a float64 array or a plain number); it is used as given.
 
     ## Observation Space
     ``Box(float32, shape (37,))`` with finite bounds; values are clipped to them:
@@ -131,7 +151,7 @@ class WholeArmGraspEnv(gym.Env):
     The object at rest at ``q_start``, the hand at rest in the task's initial grasp
     (:func:`wag_gym.grasp.initial_grasp`: second links touching), mode ``-R-R``. The default id is
     the paper's task exactly (deterministic). With ``task_family="random"`` (or the id
-    ``WholeArmGraspRandom-v0``) each reset draws a task of :mod:`wag_gym.envs.tasks` from
+    ``WholeArmGraspRandom-v0``) each reset draws a task of :mod:`wag_gym.envs.task_family` from
     ``np_random``; ``reset(options={"task_family": "random"})`` or ``options={"task_seed": n}``
     (task ``n`` of the family) or ``options={"task": TaskParams(...)}`` select per episode.
 
@@ -143,7 +163,12 @@ class WholeArmGraspEnv(gym.Env):
     ``torque_limit``, PyBullet loses a contact of the mode, or the object drifts from the plan by
     more than the executor's tolerance (10 mm, 5 deg). *Truncation* never happens: the decision
     cap forces the last segment to ``t_goal``, so every episode terminates within
-    ``max_decisions`` steps.
+    ``max_decisions`` steps. Every failure has a :class:`~wag_gym.failures.FailureCode` in
+    ``info["failure_code"]`` (0 on success).
+
+    ``step`` raises ``RuntimeError`` with the reason when the env cannot step: before the first
+    ``reset``, after termination, after ``close`` and in an unpickled PyBullet copy (its
+    PyBullet world is not pickled).
 
     ## Arguments
     ``gym.make("WholeArmGrasp-v0", physics="pybullet", task=None, task_family="default",
@@ -156,6 +181,9 @@ class WholeArmGraspEnv(gym.Env):
     * ``task_family``: ``"default"`` or ``"random"``; ``task_pool``: draw random tasks from the
       family's first ``task_pool`` seeded tasks (cached grasps: fast resets) instead of fresh
       draws.
+    * ``reward_scale`` and ``failure_penalty``: finite and >= 0; ``goal_tolerance``: two
+      positive tolerances (position [m], angle [rad]).
+    * ``render_size``: ``(width, height)``, integers in [1, 4096] px.
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
@@ -163,7 +191,8 @@ class WholeArmGraspEnv(gym.Env):
       ``metadata["render_fps"] = 10`` never plays faster than the physics.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version; the encodings became ``gymnasium.ActionWrapper`` wrappers (same ids, same
+      behaviour; ``env.unwrapped`` is the native env).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -186,22 +215,24 @@ class WholeArmGraspEnv(gym.Env):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 360),
     ):
-        if physics not in ("pybullet", "model"):
-            raise ValueError(f"physics must be 'pybullet' or 'model', got {physics!r}")
-        if task_family not in ("default", "random"):
+        if task_family not in _TASK_FAMILIES:
             raise ValueError(f"task_family must be 'default' or 'random', got {task_family!r}")
         if task is not None and not isinstance(task, TaskParams):
             raise ValueError(f"task must be a TaskParams, got {type(task).__name__}")
-        if task_pool is not None and (not isinstance(task_pool, int) or task_pool < 1):
+        if task_pool is not None and (
+            isinstance(task_pool, bool) or not isinstance(task_pool, int) or task_pool < 1
+        ):
             raise ValueError(f"task_pool must be a positive integer or None, got {task_pool!r}")
-        if not (isinstance(max_decisions, int) and max_decisions >= 1):
+        if isinstance(max_decisions, bool) or not (
+            isinstance(max_decisions, int) and max_decisions >= 1
+        ):
             raise ValueError(f"max_decisions must be a positive integer, got {max_decisions!r}")
         base = task or DEFAULT_TASK
-        if not 0.0 < min_segment < base.t_goal:
+        if not 0.0 < _check_real("min_segment", min_segment) < base.t_goal:
             raise ValueError(
                 f"min_segment must lie in (0, t_goal={base.t_goal}), got {min_segment!r}"
             )
-        if not torque_limit > 0:
+        if not _check_real("torque_limit", torque_limit) > 0:
             raise ValueError(f"torque_limit must be > 0, got {torque_limit!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -213,14 +244,20 @@ class WholeArmGraspEnv(gym.Env):
         self.min_segment = float(min_segment)
         self.max_decisions = max_decisions
         self.torque_limit = float(torque_limit)
-        self.reward_scale = float(reward_scale)
-        self._penalty_override = failure_penalty
-        self.goal_tolerance = (float(goal_tolerance[0]), float(goal_tolerance[1]))
+        self.reward_scale = _check_real("reward_scale", reward_scale)
+        self._penalty_override = (
+            None if failure_penalty is None else _check_real("failure_penalty", failure_penalty)
+        )
+        self.goal_tolerance = _check_tolerance(goal_tolerance)
         self.mask_forces = bool(mask_forces)
         self.solver_settings = solver_settings or SolverSettings()
         self.execution_settings = execution_settings
         self.render_mode = render_mode
-        self.render_size = render_size
+        self.render_size = check_render_size(render_size)
+        self._physics = make_physics(
+            physics, execution_settings, self.solver_settings, self.min_segment
+        )
+        self._window = HumanWindow(self.metadata["render_fps"])
 
         self.action_space = spaces.Tuple(
             (spaces.Discrete(N_MODES), spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32))
@@ -228,66 +265,16 @@ class WholeArmGraspEnv(gym.Env):
         low, high = self._obs_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
 
-        self._scene = None
         self._base_task = base
-        self._set_task(base, initial_grasp(base))
+        self.task, self.grasp = base, initial_grasp(base)
         self._reset_state()
-
-    # ------------------------------------------------------------------ set-up helpers
-    @staticmethod
-    def _obs_bounds() -> tuple[np.ndarray, np.ndarray]:
-        hi = np.ones(OBS_SIZE, dtype=np.float32)
-        lo = np.zeros(OBS_SIZE, dtype=np.float32)
-        lo[2:8] = -1.0
-        hi[4] = lo[4] = np.pi
-        lo[4] = -np.pi
-        hi[7], lo[7] = np.pi, -np.pi
-        hi[8:12], lo[8:12] = np.pi, -np.pi
-        hi[12:16], lo[12:16] = 20.0, -20.0
-        return lo, hi
-
-    @property
-    def failure_penalty(self) -> float:
-        """Raw cost added on failure (default: the largest cost of any successful episode)."""
-        if self._penalty_override is not None:
-            return float(self._penalty_override)
-        return 4.0 * self.torque_limit**2 * self.task.t_goal
-
-    def _set_task(self, task: TaskParams, grasp: Grasp) -> None:
-        if self._scene is not None and self._scene.task != task:
-            self._scene.close()
-            self._scene = None
-        self.task = task
-        self.grasp = grasp
-
-    def _ensure_scene(self):
-        if self._scene is None:
-            from wag_gym.sim.scene import GraspScene
-
-            self._scene = GraspScene(self.task)
-        return self._scene
-
-    def _reset_state(self) -> None:
-        self.t = 0.0
-        self.decisions = 0
-        self.theta = self.grasp.theta.copy()
-        self.theta_dot = np.zeros(4)
-        self.mode = ContactMode(
-            "".join("R" if k in self.task.initial_contacts else "-" for k in range(4))
-        )
-        self.q_measured = np.asarray(self.task.q_start, dtype=float).copy()
-        self.theta_measured = self.theta.copy()
-        self.theta_dot_measured = np.zeros(4)
-        self.contact_positions = np.zeros(4)
-        self.episode_cost = 0.0
-        self.segments: list[_Segment] = []
-        self._done = False
-        self._last_info = self._info()
-        self._frame_colors = None
+        self._blocked = "step() called before reset(); call reset() first"
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode (see the class docstring, *Starting State*).
+
+        Bad options raise before anything changes: the episode in progress, if any, is kept.
 
         Args:
             seed: Seeds ``np_random`` (used by the randomized family only).
@@ -297,149 +284,51 @@ class WholeArmGraspEnv(gym.Env):
         Returns:
             ``(observation, info)``.
         """
+        options = self._check_options(options)
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - {"task_family", "task_seed", "task"}
-        if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; expected task_family, task_seed or task"
-            )
-        family = options.get("task_family", self.task_family)
-        if family not in ("default", "random"):
-            raise ValueError(f"task_family must be 'default' or 'random', got {family!r}")
-        from wag_gym.envs.tasks import sample_task, seeded_task
-
-        if "task" in options:
-            task = options["task"]
-            if not isinstance(task, TaskParams):
-                raise ValueError(f"options['task'] must be a TaskParams, got {type(task).__name__}")
-            self._set_task(task, initial_grasp(task))
-        elif "task_seed" in options:
-            n = options["task_seed"]
-            if not isinstance(n, (int, np.integer)) or n < 0:
-                raise ValueError(f"options['task_seed'] must be an integer >= 0, got {n!r}")
-            self._set_task(*seeded_task(int(n)))
-        elif family == "random":
-            if self.task_pool:
-                self._set_task(*seeded_task(int(self.np_random.integers(self.task_pool))))
-            else:
-                self._set_task(*sample_task(self.np_random))
-        else:
-            self._set_task(self._base_task, initial_grasp(self._base_task))
+        self.task, self.grasp = self._choose_task(options)
         self._reset_state()
-        if self.physics == "pybullet":
-            self._ensure_scene().reset(self.task.q_start, self.theta)
-            # hold the grasp: the static torques of the initial state (the plan's first instant)
-            hold = solve_segment(
-                self.task,
-                self.mode,
-                0.0,
-                min(self.min_segment, self.task.t_goal),
-                self.theta,
-                settings=self.solver_settings,
-            )
-            self._scene.apply_torques(hold.tau[0])
+        self._physics.reset(self.task, self.theta, self.mode)
         self._update_contact_positions()
-        self._last_info = self._info()
+        self._blocked = None
         if self.render_mode == "human":
             self.render()
-        return self._observation(), dict(self._last_info)
+        return self._observation(), self._info()
 
     def step(self, action):
-        """Plan and execute one segment; see the class docstring.
+        """Plan and execute one segment: decode -> check -> plan -> run -> bookkeeping.
 
         Raises:
-            RuntimeError: when called after the episode terminated.
+            RuntimeError: when the env cannot step (before reset, after termination or close,
+                an unpickled PyBullet copy), with the reason.
             ValueError: when the action is not in the action space.
         """
-        if self._done:
-            raise RuntimeError("step() called after the episode terminated; call reset() first")
+        if self._blocked:
+            raise RuntimeError(self._blocked)
         index, frac = self.decode(action)
         mode = decode_mode(index, self.mode.contacts)
         t_next = self._next_time(frac)
         info = self._info(mode=str(mode), switch_time=t_next)
-        cost = 0.0
-        failure = ""
-        code = 0
-        report = self._feasibility(mode)
-        seg = None
-        if not report.feasible:
-            failure, code = (
-                f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}",
-                report.code,
-            )
-        else:
-            seg = solve_segment(
-                self.task,
-                mode,
-                self.t,
-                t_next,
-                self.theta,
-                self.theta_dot,
-                self.solver_settings,
-                segment_index=len(self.segments),
-            )
-            info["planned_cost"] = seg.cost
-            info["contact_events"] = tuple(
-                f"t={e.time:.3f} link {e.link} joined {e.joined_as} -> {e.mode_after}"
-                for e in seg.events
-            )
-            peak = float(np.abs(seg.tau).max()) if len(seg.tau) else 0.0
-            if not seg.feasible:
-                f = seg.failure
-                where = "" if f.link is None else f" (link {f.link})"
-                failure, code = f"{f.condition}{where} at t={f.time:.3f}", f.code
-            elif peak > self.torque_limit:
-                failure, code = (
-                    f"torque {peak:.1f} N m exceeds torque_limit {self.torque_limit}",
-                    111,
-                )
-        if seg is not None and not failure:
-            cost = seg.cost
-            execution = None
-            if self.physics == "pybullet":
-                from wag_gym.sim.executor import execute_plan
-
-                execution = execute_plan(self._scene, seg, self.execution_settings)
-                cost = execution.cost
-                info["new_contacts_measured"] = tuple(int(k) for k, _ in execution.new_contacts)
-                info["pose_error_mm"] = 1e3 * execution.final_position_error
-                info["pose_error_deg"] = math.degrees(execution.final_angle_error)
-                info["max_pose_error_mm"] = 1e3 * float(execution.position_error.max())
-                self.q_measured = execution.q[-1].copy()
-                self.theta_measured = execution.theta[-1].copy()
-                self.theta_dot_measured = execution.theta_dot[-1].copy()
-                if execution.failure:
-                    failure, code = (
-                        f"PyBullet: {execution.failure} at t={execution.failure_time:.3f}",
-                        112,
-                    )
-            else:
-                self.q_measured = seg.q[-1].copy()
-                self.theta_measured = seg.theta[-1].copy()
-                self.theta_dot_measured = seg.theta_dot[-1].copy()
-            self.segments.append(_Segment(seg, execution))
-            self.t = t_next
-            self.theta = seg.theta[-1].copy()
-            self.theta_dot = seg.theta_dot[-1].copy()
-            self.mode = ContactMode(seg.modes[-1])
-            self._update_contact_positions()
+        plan, failure, code = self._plan_segment(mode, t_next, info)
+        outcome = None
+        if not failure:
+            outcome = self._physics.run(plan)
+            info.update(outcome.info)
+            failure, code = outcome.failure, outcome.code
+            self._advance(plan, outcome, t_next)
         self.decisions += 1
+        cost = outcome.cost if outcome is not None else 0.0
         penalty = self.failure_penalty if failure else 0.0
-        self.episode_cost += cost + penalty
         success = False
         if not failure and self.t >= self.task.t_goal:
-            err = np.asarray(self.task.q_goal) - self.q_measured
-            success = bool(
-                np.hypot(err[0], err[1]) <= self.goal_tolerance[0]
-                and abs(err[2]) <= self.goal_tolerance[1]
-            )
+            success = self._at_goal()
             if not success:
-                failure, code = "goal pose missed beyond goal_tolerance", 113
+                failure, code = FailureCode.GOAL_MISSED.describe(), FailureCode.GOAL_MISSED
                 penalty = self.failure_penalty
-                self.episode_cost += penalty
+        self.episode_cost += cost + penalty
         terminated = bool(failure) or self.t >= self.task.t_goal
-        self._done = terminated
+        if terminated:
+            self._blocked = "step() called after the episode terminated; call reset() first"
         info.update(
             cost=cost,
             penalty=penalty,
@@ -452,11 +341,10 @@ class WholeArmGraspEnv(gym.Env):
             decisions=self.decisions,
             mode=str(self.mode),
         )
-        self._last_info = info
         reward = -self.reward_scale * (cost + penalty)
         if self.render_mode == "human":
             self.render()
-        return self._observation(), float(reward), terminated, False, dict(info)
+        return self._observation(), float(reward), terminated, False, info
 
     def action_masks(self) -> np.ndarray:
         """Mode indices that satisfy (22)-(28) at the current state with the contacts present.
@@ -481,124 +369,77 @@ class WholeArmGraspEnv(gym.Env):
         return mask
 
     def render(self):
-        """Render the current state (see ``render_mode``); returns the frame for ``rgb_array``."""
+        """Render the current state (see ``render_mode``); returns the frame for ``rgb_array``.
+
+        Raises:
+            RuntimeError: before the first ``reset`` or after ``close``.
+        """
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; pass render_mode to make()")
             return None
-        scene = self._ensure_scene()
-        if self.physics == "model":
-            scene.reset(self.q_measured, self.theta_measured)
-        scene.set_link_colors([_COLORS[c] for c in self.mode.text])
-        frame = scene.render_rgb(*self.render_size)
+        if self._closed_or_new():
+            raise RuntimeError("render() needs a reset() first (before it, or after close())")
+        scene = self._physics.scene_at(self.q_measured, self.theta_measured)
+        frame = render_frame(scene, self.mode, self.render_size)
         if self.render_mode == "rgb_array":
             return frame
-        import matplotlib.pyplot as plt
-
-        if getattr(self, "_fig", None) is None:
-            self._fig, ax = plt.subplots()
-            self._img = ax.imshow(frame)
-            ax.set_axis_off()
-        else:
-            self._img.set_data(frame)
-        self._fig.canvas.draw_idle()
-        plt.pause(1.0 / self.metadata["render_fps"])
+        self._window.show(frame)
         return None
 
     def close(self) -> None:
-        if self._scene is not None:
-            self._scene.close()
-            self._scene = None
-        if getattr(self, "_fig", None) is not None:
-            import matplotlib.pyplot as plt
-
-            plt.close(self._fig)
-            self._fig = None
+        """Release PyBullet and any window; ``reset`` may start the env again."""
+        self._physics.close()
+        self._window.close()
+        self._blocked = "step() called after close(); call reset() first"
 
     # ------------------------------------------------------------------ pickling
-    def __getstate__(self) -> dict:
-        """Everything but the PyBullet client and any figure (they are rebuilt on demand)."""
-        state = self.__dict__.copy()
-        state["_scene"] = None
-        state["_fig"] = None
-        state.pop("_img", None)
-        return state
-
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        if self.physics == "pybullet" and not self._done and self.segments is not None:
-            # the PyBullet world is not pickled: an episode in progress cannot continue
-            self._done = True
-
-    # ------------------------------------------------------------------ export
-    def export_trajectory(self, path) -> None:
-        """Write the episode's planned and executed trajectories to CSV.
-
-        Columns: those of the mechanics core's ``trajectory.csv`` (:mod:`wag_gym.plan`), then the
-        executed object pose ``x_exec, z_exec, phi_exec`` and the measured contact states
-        ``touch1..4`` and ``slide1..4`` (PyBullet; the last sample held). With
-        ``physics="model"`` the executed columns repeat the plan.
-        """
-        from wag_gym.mechanics.inverse import concatenate_results
-        from wag_gym.plan import write_trajectory_csv
-
-        if not self.segments:
-            raise ValueError("no segment has been executed in this episode yet")
-        plan = concatenate_results([s.plan for s in self.segments])
-        extra = {
-            k: []
-            for k in (
-                "x_exec",
-                "z_exec",
-                "phi_exec",
-                *(f"touch{i}" for i in range(1, 5)),
-                *(f"slide{i}" for i in range(1, 5)),
+        if self.physics == "pybullet" and not self._blocked:
+            self._blocked = (
+                "this PyBullet env was unpickled mid-episode and its PyBullet world is not "
+                "pickled; call reset() first"
             )
-        }
-        for seg in self.segments:
-            ex = seg.execution
-            n = len(seg.plan.t)
-            if ex is None:
-                q = seg.plan.q
-                touch = np.array([[c != "-" for c in m] for m in seg.plan.modes])
-                slide = np.array([[c == "S" for c in m] for m in seg.plan.modes])
-            else:
-                rows = np.searchsorted(ex.t, seg.plan.t, side="right") - 1
-                q = ex.q[np.clip(rows, 0, len(ex.t) - 1)]
-                samples = np.searchsorted(ex.sample_index, np.arange(n), side="right") - 1
-                samples = np.clip(samples, 0, max(len(ex.sample_index) - 1, 0))
-                touch = ex.touching[samples] if len(ex.touching) else np.zeros((n, 4), bool)
-                slide = ex.sliding[samples] if len(ex.sliding) else np.zeros((n, 4), bool)
-            for name, col in zip(("x_exec", "z_exec", "phi_exec"), q.T):
-                extra[name].extend(f"{v:.10g}" for v in col)
-            for i in range(4):
-                extra[f"touch{i + 1}"].extend(int(v) for v in touch[:, i])
-                extra[f"slide{i + 1}"].extend(int(v) for v in slide[:, i])
-        write_trajectory_csv(plan, path, extra)
 
-    # ------------------------------------------------------------------ internals
+    # ------------------------------------------------------------------ planning interface
+    @property
+    def failure_penalty(self) -> float:
+        """Raw cost added on failure (default: the largest cost of any successful episode)."""
+        if self._penalty_override is not None:
+            return self._penalty_override
+        return 4.0 * self.torque_limit**2 * self.task.t_goal
+
     @property
     def q_nominal(self) -> np.ndarray:
         """The object's pose on the nominal trajectory at the current switching time (eq. 29)."""
-        from wag_gym.trajectory import nominal_pose
-
         return nominal_pose(self.task.q_start, self.task.q_goal, self.task.t_goal, self.t)
 
     def decode(self, action) -> tuple[int, float]:
-        """``(mode index, switching fraction)`` of an action; ValueError for an invalid one.
+        """``(mode index, switching fraction)`` of a native action; ValueError for an invalid one.
 
-        The action-encoding subclasses (:mod:`wag_gym.envs.wrappers`) override this.
+        The mode index is an integer in ``0..15``; the fraction a real number in [0, 1], given
+        as an array of shape (1,) (any float dtype) or as a plain number.
         """
         try:
-            ok = self.action_space.contains(action)
-        except Exception:  # noqa: BLE001 - malformed actions must give the error below
+            index, frac = action
+            index = np.asarray(index)
+            frac = np.asarray(frac, dtype=float).reshape(-1)
+            ok = (
+                index.shape == ()
+                and np.issubdtype(index.dtype, np.integer)
+                and 0 <= int(index) < N_MODES
+                and frac.shape == (1,)
+                and 0.0 <= frac[0] <= 1.0
+            )
+        except (TypeError, ValueError):
             ok = False
         if not ok:
             raise ValueError(
-                f"invalid action {action!r}: expected an element of {self.action_space} "
-                f"(mode index in 0..{N_MODES - 1}, switching fraction array of shape (1,) in "
-                f"[0, 1], float32)"
+                f"invalid action {action!r}: expected an element of {self.action_space} (mode "
+                f"index in 0..{N_MODES - 1}, switching fraction in [0, 1] as an array of shape "
+                f"(1,) of any float dtype)"
             )
-        return int(action[0]), float(np.asarray(action[1]).reshape(-1)[0])
+        return int(index), float(frac[0])
 
     def fraction_for(self, t_next: float) -> float:
         """The switching fraction ``u`` that gives the next switching time ``t_next``.
@@ -615,6 +456,127 @@ class WholeArmGraspEnv(gym.Env):
         span = T - t - dmin
         return 1.0 if span <= 0 or t_next >= T else min(max((t_next - t - dmin) / span, 0.0), 1.0)
 
+    # ------------------------------------------------------------------ the pipeline
+    def _plan_segment(
+        self, mode: ContactMode, t_next: float, info: dict
+    ) -> tuple[PlanResult | None, str, FailureCode]:
+        """Check the mode at ``t_j`` ((22)-(28), eq. 32), solve the segment, test the torques."""
+        report = check_feasibility(mode=mode, **self._check_args())
+        if not report.feasible:
+            return None, f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}", (
+                FailureCode(report.code)
+            )
+        plan = solve_segment(
+            self.task,
+            mode,
+            self.t,
+            t_next,
+            self.theta,
+            self.theta_dot,
+            self.solver_settings,
+            segment_index=len(self.segments),
+        )
+        info["planned_cost"] = plan.cost
+        info["contact_events"] = tuple(
+            f"t={e.time:.3f} link {e.link} joined {e.joined_as} -> {e.mode_after}"
+            for e in plan.events
+        )
+        if not plan.feasible:
+            f = plan.failure
+            where = "" if f.link is None else f" (link {f.link})"
+            return plan, f"{f.condition}{where} at t={f.time:.3f}", FailureCode(f.code)
+        peak = float(np.abs(plan.tau).max()) if len(plan.tau) else 0.0
+        if peak > self.torque_limit:
+            return plan, (
+                f"torque {peak:.1f} N m exceeds torque_limit {self.torque_limit}"
+            ), FailureCode.TORQUE_LIMIT
+        return plan, "", FailureCode.NONE
+
+    def _advance(self, plan: PlanResult, outcome: SegmentOutcome, t_next: float) -> None:
+        """Book the executed segment: the plan's hand state and mode, the measured world."""
+        self.segments.append(Segment(plan, outcome.execution))
+        self.q_measured = outcome.q
+        self.theta_measured = outcome.theta
+        self.theta_dot_measured = outcome.theta_dot
+        self.t = t_next
+        self.theta = plan.theta[-1].copy()
+        self.theta_dot = plan.theta_dot[-1].copy()
+        self.mode = ContactMode(plan.modes[-1])
+        self._update_contact_positions()
+
+    def _at_goal(self) -> bool:
+        err = np.asarray(self.task.q_goal) - self.q_measured
+        return bool(
+            np.hypot(err[0], err[1]) <= self.goal_tolerance[0]
+            and abs(err[2]) <= self.goal_tolerance[1]
+        )
+
+    # ------------------------------------------------------------------ set-up helpers
+    @staticmethod
+    def _obs_bounds() -> tuple[np.ndarray, np.ndarray]:
+        hi = np.ones(OBS_SIZE, dtype=np.float32)
+        lo = np.zeros(OBS_SIZE, dtype=np.float32)
+        lo[2:8] = -1.0
+        hi[4], lo[4] = np.pi, -np.pi
+        hi[7], lo[7] = np.pi, -np.pi
+        hi[8:12], lo[8:12] = np.pi, -np.pi
+        hi[12:16], lo[12:16] = 20.0, -20.0
+        return lo, hi
+
+    @staticmethod
+    def _check_options(options: dict | None) -> dict:
+        """The reset options, validated before anything changes."""
+        options = dict(options or {})
+        unknown = set(options) - {"task_family", "task_seed", "task"}
+        if unknown:
+            raise ValueError(
+                f"unknown reset options {sorted(unknown)}; expected task_family, task_seed or task"
+            )
+        if options.get("task_family", "default") not in _TASK_FAMILIES:
+            raise ValueError(
+                f"task_family must be 'default' or 'random', got {options['task_family']!r}"
+            )
+        if "task" in options and not isinstance(options["task"], TaskParams):
+            raise ValueError(
+                f"options['task'] must be a TaskParams, got {type(options['task']).__name__}"
+            )
+        n = options.get("task_seed", 0)
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"options['task_seed'] must be an integer >= 0, got {n!r}")
+        return options
+
+    def _choose_task(self, options: dict) -> tuple[TaskParams, Grasp]:
+        """The episode's task and its initial grasp (raises before any state changes)."""
+        from wag_gym.envs.task_family import sample_task, seeded_task
+
+        if "task" in options:
+            return options["task"], initial_grasp(options["task"])
+        if "task_seed" in options:
+            return seeded_task(int(options["task_seed"]))
+        if options.get("task_family", self.task_family) == "random":
+            if self.task_pool:
+                return seeded_task(int(self.np_random.integers(self.task_pool)))
+            return sample_task(self.np_random)
+        return self._base_task, initial_grasp(self._base_task)
+
+    def _reset_state(self) -> None:
+        self.t = 0.0
+        self.decisions = 0
+        self.theta = self.grasp.theta.copy()
+        self.theta_dot = np.zeros(4)
+        self.mode = ContactMode(
+            "".join("R" if k in self.task.initial_contacts else "-" for k in range(4))
+        )
+        self.q_measured = np.asarray(self.task.q_start, dtype=float).copy()
+        self.theta_measured = self.theta.copy()
+        self.theta_dot_measured = np.zeros(4)
+        self.contact_positions = np.zeros(4)
+        self.episode_cost = 0.0
+        self.segments: list[Segment] = []
+
+    def _closed_or_new(self) -> bool:
+        return bool(self._blocked) and "terminated" not in self._blocked
+
     def _check_args(self) -> dict:
         """Arguments of the feasibility checks at the current switching time (object at rest)."""
         return {
@@ -626,9 +588,6 @@ class WholeArmGraspEnv(gym.Env):
             "forces": self.mask_forces,
         }
 
-    def _feasibility(self, mode: ContactMode):
-        return check_feasibility(mode=mode, **self._check_args())
-
     def _next_time(self, frac: float) -> float:
         t, T, dmin = self.t, self.task.t_goal, self.min_segment
         t_next = t + dmin + frac * max(T - t - dmin, 0.0)
@@ -637,8 +596,6 @@ class WholeArmGraspEnv(gym.Env):
         return float(min(t_next, T))
 
     def _update_contact_positions(self) -> None:
-        from wag_gym.mechanics.feasibility import mode_matrices
-
         mm = mode_matrices(
             self.task, self.q_nominal, self.theta, self.mode, settings=self.solver_settings
         )

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from wag_gym.failures import describe_failure
 from wag_gym.mechanics.assembly import assemble, friction_matrix, lcp_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_GAP,
@@ -33,7 +34,7 @@ from wag_gym.mechanics.contact import (
 from wag_gym.mechanics.forces import solve_forces_closed_form
 from wag_gym.mechanics.hand import hand_dynamics
 from wag_gym.mechanics.instant import condition_checks, counting_condition, impending_slip
-from wag_gym.mechanics.inverse import SolverSettings, _check_state, describe_condition
+from wag_gym.mechanics.inverse import SolverSettings, check_state
 from wag_gym.mechanics.kernel import FAIL_QP, force_failure_code, object_terms
 from wag_gym.modes import ContactMode
 from wag_gym.task import P_MU, TaskParams
@@ -83,11 +84,11 @@ class ModeMatrices:
 
 def _state(task, q, theta, q_dot, theta_dot, q_ddot):
     """Validated state arrays (velocities and acceleration default to rest)."""
-    q = _check_state("q", q, 3)
-    theta = _check_state("theta", theta, 4)
-    q_dot = np.zeros(3) if q_dot is None else _check_state("q_dot", q_dot, 3)
-    theta_dot = np.zeros(4) if theta_dot is None else _check_state("theta_dot", theta_dot, 4)
-    q_ddot = np.zeros(3) if q_ddot is None else _check_state("q_ddot", q_ddot, 3)
+    q = check_state("q", q, 3)
+    theta = check_state("theta", theta, 4)
+    q_dot = np.zeros(3) if q_dot is None else check_state("q_dot", q_dot, 3)
+    theta_dot = np.zeros(4) if theta_dot is None else check_state("theta_dot", theta_dot, 4)
+    q_ddot = np.zeros(3) if q_ddot is None else check_state("q_ddot", q_ddot, 3)
     return q, theta, q_dot, theta_dot, q_ddot
 
 
@@ -338,7 +339,7 @@ def check_feasibility(
     return FeasibilityReport(
         code == 0,
         code,
-        "feasible" if code == 0 else describe_condition(code),
+        "feasible" if code == 0 else describe_failure(code),
         counts,
         tuple(float(v) for v in sv[0]),
         float(minors[0]),

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import simpson
 
+from wag_gym.failures import FailureCode, describe_failure
 from wag_gym.mechanics.instant import N_SETTINGS
 from wag_gym.mechanics.kernel import (
     EV_CHAR,
@@ -57,37 +58,10 @@ __all__ = [
     "ContactEvent",
     "PlanResult",
     "solve_segment",
-    "evaluate_plan",
-    "describe_condition",
-    "FAIL_INCONSISTENT",
+    "segment_cost",
+    "concatenate_results",
+    "check_state",
 ]
-
-FAIL_INCONSISTENT = 107
-
-_CONDITIONS = {
-    22: "eq. 22: more contacts than joints (n_R + n_S > n_theta)",
-    23: "eq. 23: constraint count 2 n_R + n_S outside [3, n_theta]",
-    24: "eq. 24: rank(J_A) < 2 n_R + n_S",
-    25: "eq. 25: rank(J_Amu) < 2 n_R + n_S",
-    26: "eq. 26: rank(G_A) < 3",
-    27: "eq. 27: rank(G_Amu) < 3",
-    28: "eq. 28: A is not a P-matrix",
-    101: "QP infeasible (eq. 32)",
-    102: "tensile normal force (eq. 6)",
-    103: "outside the friction pyramid (eq. 4)",
-    104: "contact past link end",
-    105: "link penetrates object",
-    106: "contact separates",
-    107: "mode inconsistent with the contacts present",
-    109: "integration produced a non-finite value",
-    110: "contact event (not handled by the reference engine)",
-}
-
-
-def describe_condition(code: int) -> str:
-    """Human-readable name of a failure code (an equation number or a named failure)."""
-    return _CONDITIONS.get(int(code), f"unknown condition {code}")
-
 
 @dataclass(frozen=True)
 class SolverSettings:
@@ -129,7 +103,8 @@ class Failure:
         time: When it happened [s].
         segment: Index of the segment.
         link: The link concerned, or None.
-        code: Equation number (22-28) or named failure code (101-109).
+        code: The :class:`~wag_gym.failures.FailureCode` (an equation number 22-28 or a
+            named failure 101-110).
         condition: Its description.
         value: The number that failed it (gap, position along the link, ...), when there is one.
     """
@@ -137,7 +112,7 @@ class Failure:
     time: float
     segment: int
     link: int | None
-    code: int
+    code: FailureCode
     condition: str
     value: float | None = None
 
@@ -285,7 +260,7 @@ def segment_cost(t: np.ndarray, tau: np.ndarray) -> float:
     return float(simpson(np.einsum("ij,ij->i", tau, tau), x=t))
 
 
-def _check_state(name: str, value, size: int) -> np.ndarray:
+def check_state(name: str, value, size: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (size,):
         raise ValueError(f"{name} must have shape ({size},), got {arr.shape}")
@@ -334,16 +309,16 @@ def solve_segment(
     t_end = float(t_end)
     if not (math.isfinite(t_start) and math.isfinite(t_end)) or t_end <= t_start:
         raise ValueError(f"segment times must be finite with t1 > t0, got t0={t_start}, t1={t_end}")
-    theta = _check_state("theta", theta, 4)
-    theta_dot = np.zeros(4) if theta_dot is None else _check_state("theta_dot", theta_dot, 4)
-    qa = _check_state(
+    theta = check_state("theta", theta, 4)
+    theta_dot = np.zeros(4) if theta_dot is None else check_state("theta_dot", theta_dot, 4)
+    qa = check_state(
         "q_start",
         nominal_pose(task.q_start, task.q_goal, task.t_goal, t_start)
         if q_start is None
         else q_start,
         3,
     )
-    qb = _check_state(
+    qb = check_state(
         "q_end",
         nominal_pose(task.q_start, task.q_goal, task.t_goal, t_end) if q_end is None else q_end,
         3,
@@ -418,8 +393,8 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
             time=float(fail[1]),
             segment=segment_index,
             link=None if fail[2] < 0 else int(fail[2]),
-            code=int(fail[0]),
-            condition=describe_condition(int(fail[0])),
+            code=FailureCode(int(fail[0])),
+            condition=describe_failure(int(fail[0])),
             value=None if fail[3] == 0.0 else float(fail[3]),
         )
         if evs and not evs[-1].admissible:
@@ -471,118 +446,3 @@ def concatenate_results(
         switch_times=switch_times,
         mode_sequence=modes,
     )
-
-
-def validate_plan(
-    task: TaskParams, modes, switch_times
-) -> tuple[tuple[ContactMode, ...], tuple[float, ...]]:
-    """Check a plan's shape: one more mode than switching times, times increasing in (0, t_goal).
-
-    Raises:
-        ValueError: naming the bad value.
-    """
-    if isinstance(modes, (str, ContactMode)):
-        modes = [modes]
-    modes = tuple(ContactMode.parse(m) for m in modes)
-    try:
-        times = tuple(float(t) for t in switch_times)
-    except (TypeError, ValueError):
-        raise ValueError(f"switching times must be numbers, got {switch_times!r}") from None
-    if len(modes) != len(times) + 1:
-        raise ValueError(
-            f"a plan needs one more mode than switching times: got {len(modes)} modes and "
-            f"{len(times)} switching times"
-        )
-    grid = (0.0, *times, task.t_goal)
-    for t in times:
-        if not math.isfinite(t):
-            raise ValueError(f"switching time {t} is not finite")
-    for a, b in zip(grid, grid[1:]):
-        if not b > a:
-            raise ValueError(
-                f"switching times must increase strictly within (0, t_goal={task.t_goal}); "
-                f"got {list(times)}"
-            )
-    return modes, times
-
-
-def evaluate_plan(
-    task: TaskParams,
-    modes,
-    switch_times=(),
-    theta0: np.ndarray | None = None,
-    settings: SolverSettings | None = None,
-    engine: str = "compiled",
-    solver: str = "daqp",
-) -> PlanResult:
-    """Evaluate a whole hybrid plan: a mode per segment and the switching times between them.
-
-    Segments are ``[0, t_1], [t_1, t_2], ..., [t_N, t_goal]`` on the nominal trajectory; the hand
-    state carries over from one segment to the next; contact events persist ("contacts never
-    break"). A mode must name exactly the links in contact at its segment's start, else the plan
-    fails there with "mode inconsistent with the contacts present" (the first mode is checked
-    against the task's initial contacts up front and raises instead).
-
-    Args:
-        task: Task parameters.
-        modes: Sequence of modes (strings such as ``"-R-R"`` or :class:`ContactMode`).
-        switch_times: Increasing switching times in ``(0, t_goal)``, one fewer than modes.
-        theta0: Initial joint angles; default :func:`wag_gym.grasp.initial_grasp`.
-        settings: Solver settings.
-        engine: ``"compiled"`` or ``"reference"`` (see :func:`solve_segment`).
-        solver: qpsolvers solver of the reference engine.
-
-    Returns:
-        The plan's :class:`PlanResult`; ``feasible`` tells whether it reached ``t_goal``.
-
-    Raises:
-        ValueError: for a malformed plan or a first mode that does not match the initial
-            contacts.
-    """
-    modes, times = validate_plan(task, modes, switch_times)
-    if modes[0].contacts != tuple(task.initial_contacts):
-        raise ValueError(
-            f"mode {modes[0]} is inconsistent with the contacts present at t=0 (links "
-            f"{list(task.initial_contacts)} touch the object)"
-        )
-    if theta0 is None:
-        from wag_gym.grasp import initial_grasp
-
-        theta0 = initial_grasp(task).theta
-    theta = _check_state("theta0", theta0, 4)
-    theta_dot = np.zeros(4)
-    grid = (0.0, *times, task.t_goal)
-    parts: list[PlanResult] = []
-    contacts = tuple(task.initial_contacts)
-    names = tuple(str(m) for m in modes)
-    for j, mode in enumerate(modes):
-        if mode.contacts != contacts:
-            failure = Failure(
-                time=grid[j],
-                segment=j,
-                link=None,
-                code=FAIL_INCONSISTENT,
-                condition=describe_condition(FAIL_INCONSISTENT),
-                value=None,
-            )
-            last = parts[-1]
-            parts[-1] = dataclasses.replace(last, failure=failure, feasible=False)
-            break
-        seg = solve_segment(
-            task,
-            mode,
-            grid[j],
-            grid[j + 1],
-            theta,
-            theta_dot,
-            settings,
-            segment_index=j,
-            engine=engine,
-            solver=solver,
-        )
-        parts.append(seg)
-        if not seg.feasible:
-            break
-        theta, theta_dot = seg.theta[-1], seg.theta_dot[-1]
-        contacts = ContactMode(seg.modes[-1]).contacts
-    return concatenate_results(parts, names, times)

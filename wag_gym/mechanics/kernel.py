@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from wag_gym.failures import FailureCode
 from wag_gym.mechanics.assembly import (
     assemble,
     constraint_rows,
@@ -47,15 +48,15 @@ from wag_gym.modes import NONE, ROLL, SLIDE
 from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
 from wag_gym.trajectory import segment_state
 
-# Failure codes beyond the paper's equation numbers (22-28).
-FAIL_QP = 101  # "QP infeasible (eq. 32)"
-FAIL_TENSILE = 102  # "tensile normal force (eq. 6)"
-FAIL_FRICTION = 103  # "outside the friction pyramid (eq. 4)"
-FAIL_PAST_END = 104  # "contact past link end"
-FAIL_PENETRATION = 105  # "link penetrates object"
-FAIL_SEPARATION = 106  # "contact separates"
-FAIL_NONFINITE = 109  # "integration produced a non-finite value"
-FAIL_REFERENCE_EVENT = 110  # the reference engine does not handle contact events
+# Failure codes beyond the paper's equation numbers (22-28), as plain ints for the kernels.
+FAIL_QP = int(FailureCode.QP_INFEASIBLE)
+FAIL_TENSILE = int(FailureCode.TENSILE_NORMAL_FORCE)
+FAIL_FRICTION = int(FailureCode.OUTSIDE_FRICTION_PYRAMID)
+FAIL_PAST_END = int(FailureCode.CONTACT_PAST_LINK_END)
+FAIL_PENETRATION = int(FailureCode.PENETRATION)
+FAIL_SEPARATION = int(FailureCode.SEPARATION)
+FAIL_NONFINITE = int(FailureCode.NON_FINITE)
+FAIL_REFERENCE_EVENT = int(FailureCode.REFERENCE_CONTACT_EVENT)
 
 # Columns of the event table.
 EV_TIME, EV_LINK, EV_PENETRATION, EV_VN, EV_VT, EV_CHAR, EV_DTHETA, EV_CODE = range(8)
@@ -313,3 +314,29 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
         events,
         n_events,
     )
+
+
+def announce_compilation(stream=None) -> bool:
+    """Say once on stderr when numba's on-disk cache of the kernels is missing.
+
+    The kernels are compiled with ``cache=True``: the first run on a machine compiles them (about
+    a minute on 2 CPUs), later runs load them from ``__pycache__`` (or ``NUMBA_CACHE_DIR``).
+
+    Returns:
+        Whether the notice was printed.
+    """
+    import os
+    import sys
+
+    try:
+        index = segment_kernel._cache._cache_file._index_path  # numba's own cache index
+    except AttributeError:  # another numba layout: say nothing rather than guess
+        return False
+    if os.path.exists(index):
+        return False
+    print(
+        "wag_gym: compiling the numba kernels for the first run on this machine (about a "
+        "minute); later runs load them from the cache",
+        file=stream or sys.stderr,
+    )
+    return True

@@ -1,6 +1,7 @@
 """Benchmark of WholeArmGrasp-v0: decisions and episodes per second for both physics options.
 
-    python -m wag_gym.envs.bench [--episodes 30] [--seed 0] [--mask-episodes 20] [--mask-calls 50]
+    python -m experiments.speed.env [--episodes 30] [--seed 0] [--mask-episodes 20]
+        [--mask-calls 50]
                                  [--masks-only]
 
 Runs episodes of random *feasible* actions (a uniformly random mode among ``action_masks()`` and
@@ -153,7 +154,7 @@ def _raw_stepping(torques: list) -> tuple[float, int]:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(
-        prog="python -m wag_gym.envs.bench", description=__doc__.split("\n\n")[0]
+        prog="python -m experiments.speed.env", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument("--episodes", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)

@@ -1,9 +1,10 @@
-"""The benchmark's ``--full`` profile: retrain every agent on several seeds, curves, shipped agents.
+"""The training profile (the benchmark's ``--full``): retrain every agent on several seeds,
+learning curves, shipped agents.
 
-    python -m agents.benchmark --full [--runs runs/full] [--curves-out results/learning_curves]
+    python -m experiments.benchmark --full [--runs runs/full] [--curves-out results/learning_curves]
         [--pretrained-dir agents/pretrained] [--reuse] [--quick]
 
-Reads ``agents/configs/full.yaml`` and, top to bottom:
+Reads ``experiments/configs/training_profile.yaml`` and, top to bottom:
 
 1. trains every algorithm of ``fixed`` on its fixed-task variant, once per seed, with
    :mod:`agents.train` (outputs ``{runs}/{algo}-{env id}-s{seed}/``);
@@ -42,20 +43,25 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from agents import train
+from agents import PRETRAINED_DIR, train
 from agents.callbacks import EVAL_COLUMNS
-from agents.common import (
-    ALGOS,
-    CONFIG_DIR,
-    UsageError,
-    eval_task_seeds,
-    get_algo,
-    run_settings,
-)
+from agents.config import run_settings
+from agents.envs import eval_task_seeds
+from experiments import CONFIG_DIR
+from experiments.provenance import machine_info
+from wag_gym.evaluation.config import UsageError, load_config
+from wag_gym.evaluation.sb3 import ALGOS, get_algo
 
-__all__ = ["FULL_CONFIG", "CURVE_COLUMNS", "TrainJob", "load_full_config", "run_full"]
+__all__ = [
+    "PROFILE_CONFIG",
+    "CURVE_COLUMNS",
+    "TrainJob",
+    "load_profile_config",
+    "default_pretrained_dir",
+    "run_full",
+]
 
-FULL_CONFIG = CONFIG_DIR / "full.yaml"
+PROFILE_CONFIG = CONFIG_DIR / "training_profile.yaml"
 
 #: Columns of ``curves.csv``.
 CURVE_COLUMNS = ("algo", "env_id", "seed", *EVAL_COLUMNS)
@@ -79,7 +85,7 @@ class TrainJob:
     """One training run of the profile.
 
     Attributes:
-        algo: Algorithm name (:data:`agents.common.ALGOS`).
+        algo: Algorithm name (:data:`wag_gym.evaluation.sb3.ALGOS`).
         env_id: Environment id.
         seed: Seed.
         timesteps: Environment steps.
@@ -105,8 +111,16 @@ class TrainJob:
         return argv
 
 
-def load_full_config(path: str | Path = FULL_CONFIG, quick: bool = False) -> dict:
-    """Read and validate the profile's config (see ``agents/configs/full.yaml``).
+#: Keys of a training-profile config.
+CONFIG_KEYS = ("seeds", "n_envs", "fixed", "randomized", "timesteps", "set", "set_algo")
+
+
+def load_profile_config(path: str | Path = PROFILE_CONFIG, quick: bool = False) -> dict:
+    """Read and validate the profile's config (see ``experiments/configs/training_profile.yaml``).
+
+    Besides the runs (``fixed``, ``randomized``), ``timesteps`` (null: each entry's own) overrides
+    every run's budget, ``set`` adds ``--set`` overrides to every run and ``set_algo`` per
+    algorithm; the ``quick`` overlay uses them for the tests.
 
     Returns:
         ``{seeds, n_envs, fixed: [{algo, env_id, timesteps}], randomized: [{env_id, like,
@@ -116,19 +130,14 @@ def load_full_config(path: str | Path = FULL_CONFIG, quick: bool = False) -> dic
         UsageError: for a missing file, unknown keys, algorithms or ids, or a ``like`` that names
             no fixed-task variant of the config.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise UsageError(f"config {str(path)!r} does not exist")
-    cfg = yaml.safe_load(path.read_text()) or {}
-    unknown = set(cfg) - {"seeds", "n_envs", "fixed", "randomized", "quick"}
-    if unknown:
-        raise UsageError(f"config {str(path)!r}: unknown keys {sorted(unknown)}")
+    cfg = load_config(path, CONFIG_KEYS, quick)
+    where = f"config {cfg['path']!r}"
     seeds = cfg.get("seeds") or [0]
-    if not all(isinstance(s, int) and s >= 0 for s in seeds):
-        raise UsageError(f"seeds must be integers >= 0, got {seeds!r}")
+    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
+        raise UsageError(f"{where}: seeds must be integers >= 0, got {seeds!r}")
     fixed, randomized = list(cfg.get("fixed") or []), list(cfg.get("randomized") or [])
     if not fixed:
-        raise UsageError(f"config {str(path)!r} lists no fixed-task runs")
+        raise UsageError(f"{where} lists no fixed-task runs")
     for e in fixed:
         if set(e) != {"algo", "env_id", "timesteps"}:
             raise UsageError(f"a fixed entry needs exactly algo, env_id, timesteps; got {e!r}")
@@ -139,36 +148,30 @@ def load_full_config(path: str | Path = FULL_CONFIG, quick: bool = False) -> dic
             raise UsageError(f"a randomized entry needs exactly env_id, like, timesteps; got {e!r}")
         if e["like"] not in variants:
             raise UsageError(f"randomized {e['env_id']}: like={e['like']!r} is not a fixed env_id")
-    sets: dict[str, list[str]] = {a: [] for a in ALGOS}
-    if quick:
-        q = cfg.get("quick") or {}
-        bad = set(q) - {"seeds", "timesteps", "set", "set_algo"}
-        if bad:
-            raise UsageError(f"config {str(path)!r}: unknown quick keys {sorted(bad)}")
-        seeds = q.get("seeds", seeds)
+    if cfg.get("timesteps") is not None:
         for e in fixed + randomized:
-            e["timesteps"] = int(q.get("timesteps", e["timesteps"]))
-        for algo in ALGOS:
-            sets[algo] = [*q.get("set", []), *(q.get("set_algo") or {}).get(algo, [])]
+            e["timesteps"] = cfg["timesteps"]
     for e in fixed + randomized:
-        if not isinstance(e["timesteps"], int) or e["timesteps"] < 1:
+        if isinstance(e["timesteps"], bool) or not isinstance(e["timesteps"], int) or (
+            e["timesteps"] < 1
+        ):
             raise UsageError(f"timesteps must be an integer >= 1, got {e['timesteps']!r}")
+    set_algo = cfg.get("set_algo") or {}
+    sets = {a: [*(cfg.get("set") or []), *(set_algo.get(a) or [])] for a in ALGOS}
     return {
         "seeds": list(seeds),
         "n_envs": int(cfg.get("n_envs", 2)),
         "fixed": fixed,
         "randomized": randomized,
         "sets": sets,
-        "path": _display_path(path),
-        "quick": bool(quick),
+        "path": cfg["path"],
+        "quick": cfg["quick"],
     }
 
 
-def _display_path(path: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(Path.cwd()))
-    except ValueError:
-        return str(path)
+def default_pretrained_dir() -> Path:
+    """Where the profile ships its best agents by default: the package's ``agents/pretrained``."""
+    return PRETRAINED_DIR
 
 
 def _read_evaluations(run_dir: Path) -> list[dict]:
@@ -229,8 +232,8 @@ def _best(runs: dict[tuple[str, str], dict[int, Path]], env_id: str) -> tuple[st
 
 def _references(run_dir: Path) -> dict[str, float]:
     """Model costs of :data:`REFERENCES` on a run's evaluation tasks (mean over the tasks)."""
-    from baselines.harness import evaluate
     from baselines.policies import make_policy
+    from wag_gym.evaluation.harness import evaluate
 
     config = yaml.safe_load((run_dir / "config.yaml").read_text())
     tasks = eval_task_seeds(config["env_id"], run_settings(config))
@@ -305,7 +308,6 @@ def _fmt_mean_std(values: list[float], spec: str = ".2f") -> str:
 
 
 def _write_curves(cfg, runs, groups, refs, best, durations, total, out: Path) -> list[Path]:
-    from baselines.run_all import machine_info
 
     out.mkdir(parents=True, exist_ok=True)
     with (out / "curves.csv").open("w", newline="") as fh:
@@ -330,7 +332,7 @@ def _write_curves(cfg, runs, groups, refs, best, durations, total, out: Path) ->
     sha = hashlib.sha256(Path(cfg["path"]).read_bytes()).hexdigest()[:12]
     date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     lines = [
-        "# Learning curves (python -m agents.benchmark --full)",
+        "# Learning curves (python -m experiments.benchmark --full)",
         "",
         f"- date: {date}",
         f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPU(s), Python {m['python']}"
@@ -387,10 +389,10 @@ def _ship(best: dict[str, tuple[str, int, Path]], dest: Path) -> list[Path]:
 
 
 def run_full(
-    config: str | Path = FULL_CONFIG,
+    config: str | Path = PROFILE_CONFIG,
     runs_dir: str | Path = "runs/full",
     curves_out: str | Path = "results/learning_curves",
-    pretrained_dir: str | Path = "agents/pretrained",
+    pretrained_dir: str | Path = PRETRAINED_DIR,
     quick: bool = False,
     reuse: bool = False,
 ) -> dict:
@@ -400,12 +402,12 @@ def run_full(
         ``{"best": {env id: (algo, seed, run dir)}, "durations": {run: s}, "train_time": s,
         "files": [...]}``.
     """
-    cfg = load_full_config(config, quick)
+    cfg = load_profile_config(config, quick)
     trainer = _Trainer(cfg, Path(runs_dir), reuse)
     seeds = cfg["seeds"]
     n_jobs = (len(cfg["fixed"]) + len(cfg["randomized"])) * len(seeds)
     start = time.perf_counter()
-    with tqdm(total=n_jobs, desc="full profile", unit="run", file=sys.stderr) as bar:
+    with tqdm(total=n_jobs, desc="training profile", unit="run", file=sys.stderr) as bar:
         fixed_jobs = [
             trainer.job(e["algo"], e["env_id"], s, e["timesteps"])
             for e in cfg["fixed"]
@@ -431,4 +433,10 @@ def run_full(
         cfg, fixed | randomized, groups, refs, best, trainer.durations, train_time, Path(curves_out)
     )
     files += _ship(best, Path(pretrained_dir))
-    return {"best": best, "durations": trainer.durations, "train_time": train_time, "files": files}
+    return {
+        "best": best,
+        "durations": trainer.durations,
+        "train_time": train_time,
+        "files": files,
+        "pretrained_dir": str(pretrained_dir),
+    }

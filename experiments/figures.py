@@ -30,8 +30,9 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Ellipse  # noqa: E402
 
 from baselines.graph import TransitionGraph  # noqa: E402
+from wag_gym.export import write_episode_csv  # noqa: E402
 from wag_gym.mechanics.hand import link_points  # noqa: E402
-from wag_gym.mechanics.inverse import PlanResult  # noqa: E402
+from wag_gym.mechanics.inverse import PlanResult, concatenate_results  # noqa: E402
 from wag_gym.modes import ContactMode  # noqa: E402
 from wag_gym.task import TaskParams  # noqa: E402
 
@@ -486,7 +487,7 @@ def episode_figures(
     plan re-evaluated by the model; with ``result=None`` the executed segments' plans),
     ``forces{suffix}.png`` (the executed segments' planned torques, forces and slip velocities,
     with the applied torques when executed in PyBullet) and ``trajectory{suffix}.csv``
-    (``env.export_trajectory``).
+    (:func:`wag_gym.export.write_episode_csv`).
 
     Args:
         env: The environment after the episode (its ``unwrapped.segments`` are drawn).
@@ -500,8 +501,6 @@ def episode_figures(
     Returns:
         The files written.
     """
-    from wag_gym.mechanics.inverse import concatenate_results
-
     base = env.unwrapped
     out_dir = Path(out_dir)
     executed_plan = concatenate_results([s.plan for s in base.segments]) if base.segments else None
@@ -532,6 +531,6 @@ def episode_figures(
         )
         if trajectory:
             path = out_dir / f"trajectory{suffix}.csv"
-            base.export_trajectory(path)
+            write_episode_csv(base, path)
             written.append(path)
     return written

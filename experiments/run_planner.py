@@ -1,16 +1,16 @@
 """Plan with the paper's randomized planner and replay the plan in PyBullet, from the shell.
 
-``python -m baselines.plan --it-max 2 --seed 0 [--task default|random:N] [--physics pybullet]
-[--out DIR]``
+``python -m experiments.run_planner --it-max 2 --seed 0 [--task default|random:N]
+[--physics pybullet] [--out DIR]``
 
 Runs :class:`~baselines.planner.RandomizedPlanner` (section 4.2) on the task, replays its chosen
 modes and switching times through ``WholeArmGrasp-v0`` (:class:`baselines.policies.PlannerPolicy`
 and the harness) and prints the chosen mode sequence (canonical strings), the switching times,
 the planned cost (eq. 31, model) and the executed cost (the torques applied in PyBullet), the
 success and the failure if any. With ``--out`` it also writes the transition graph, snapshots and
-force figures (:func:`baselines.figures.episode_figures`) and ``trajectory.csv``
-(``env.export_trajectory``). ``--task random:N`` is task ``N`` of the randomized family. Bad
-arguments print a one-line error and exit with status 2.
+force figures (:func:`experiments.figures.episode_figures`) and ``trajectory.csv``
+(:func:`wag_gym.export.write_episode_csv`). ``--task random:N`` is task ``N`` of the randomized
+family. Bad arguments print a one-line error and exit with status 2.
 """
 
 from __future__ import annotations
@@ -18,18 +18,10 @@ from __future__ import annotations
 import argparse
 import re
 import sys
-from pathlib import Path
 
-from baselines.figures import episode_figures
-from baselines.harness import evaluate
-from baselines.policies import PlannerPolicy
+from wag_gym.cli import ArgumentParser, report, writable_dir
 
 __all__ = ["parse_task", "main"]
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, no usage dump: the caller prints it
-        raise ValueError(message)
 
 
 def parse_task(spec: str) -> int | None:
@@ -61,20 +53,45 @@ def _positive(name: str, minimum: int):
 
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the exit status (2 for bad arguments)."""
-    parser = _Parser(prog="python -m baselines.plan", description=__doc__.splitlines()[0])
-    parser.add_argument("--it-max", type=_positive("--it-max", 1), default=2)
-    parser.add_argument("--seed", type=_positive("--seed", 0), default=0)
-    parser.add_argument("--task", default="default", help="'default' or 'random:N'")
-    parser.add_argument("--physics", choices=("pybullet", "model"), default="pybullet")
-    parser.add_argument("--out", default=None, help="directory for figures and trajectory.csv")
+    parser = ArgumentParser(
+        prog="python -m experiments.run_planner",
+        description="Plan with the paper's randomized planner (section 4.2) and replay the plan "
+        "through WholeArmGrasp-v0; print the modes, switching times and costs.",
+    )
+    parser.add_argument(
+        "--it-max",
+        type=_positive("--it-max", 1),
+        default=2,
+        help="generations of subgoals (the paper's it_max; default 2)",
+    )
+    parser.add_argument(
+        "--seed", type=_positive("--seed", 0), default=0, help="the planner's seed (default 0)"
+    )
+    parser.add_argument(
+        "--task",
+        default="default",
+        help="'default' (the paper's task) or 'random:N' (task N of the randomized family)",
+    )
+    parser.add_argument(
+        "--physics",
+        choices=("pybullet", "model"),
+        default="pybullet",
+        help="where the plan is replayed (default pybullet)",
+    )
+    parser.add_argument(
+        "--out", default=None, help="directory for the figures and trajectory.csv (optional)"
+    )
     try:
         args = parser.parse_args(argv)
         task_seed = parse_task(args.task)
-        if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
-            raise ValueError(f"--out {args.out!r} exists and is not a directory")
+        if args.out is not None:
+            writable_dir(args.out)
     except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return report(exc)
+    from baselines.policies import PlannerPolicy
+    from experiments.figures import episode_figures
+    from wag_gym.evaluation.harness import evaluate
+
     policy = PlannerPolicy(it_max=args.it_max, seed=args.seed)
     written = []
 

@@ -1,6 +1,6 @@
 """Benchmark of the inverse problem: compiled kernel vs the straightforward numpy + qpsolvers path.
 
-    python -m wag_gym.bench [--repeats 20] [--reference-repeats 3]
+    python -m experiments.speed.inverse [--repeats 20] [--reference-repeats 3]
 
 Evaluates the default task's full 2 s all-rolling plan at the default time step and integrator
 (RK4, ``task.dt``) with both engines in the same run, pinned to one core, and prints the median
@@ -18,7 +18,7 @@ import statistics
 import time
 
 from wag_gym.grasp import initial_grasp
-from wag_gym.mechanics.inverse import evaluate_plan
+from wag_gym.plan import evaluate_plan
 from wag_gym.task import DEFAULT_TASK
 
 
@@ -34,7 +34,7 @@ def _time(fn, repeats: int) -> tuple[float, object]:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(
-        prog="python -m wag_gym.bench", description=__doc__.split("\n\n")[0]
+        prog="python -m experiments.speed.inverse", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--reference-repeats", type=int, default=3)

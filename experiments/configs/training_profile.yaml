@@ -1,4 +1,4 @@
-# The --full profile of the benchmark (python -m agents.benchmark --full, agents/full.py).
+# The training profile (python -m experiments.benchmark --full, experiments/training_profile.py).
 #
 # 1. Learning curves: every algorithm on the fixed-task (paper's) variant of its action space,
 #    one run per seed (python -m agents.train with agents/configs/{algo}.yaml).
@@ -22,8 +22,13 @@ randomized:
   - {env_id: WholeArmGraspRandomBox-v0, like: WholeArmGraspBox-v0, timesteps: 30000}
   - {env_id: WholeArmGraspRandomDiscrete-v0, like: WholeArmGraspDiscrete-v0, timesteps: 30000}
 
-# --full --quick: a tiny run of the whole pipeline for the tests (--set overrides for every run,
-# then per algorithm)
+# optional: one budget for every run (null: each entry's own), --set overrides for every run and
+# per algorithm
+timesteps: null
+set: []
+set_algo: {}
+
+# --full --quick: a tiny run of the whole pipeline for the tests (deep-merged over the above)
 quick:
   seeds: [0]
   timesteps: 64

@@ -1,10 +1,13 @@
 """One evaluation harness for every baseline and every trained agent.
 
 :func:`evaluate` runs a policy (any object with ``reset(env)`` and ``act(obs, env)``, see
-:class:`baselines.policies.Policy`) for one episode per task on a WholeArmGrasp environment and
-returns one :class:`EpisodeRecord` per episode; :func:`summarize` reduces records to the table's
-numbers; :func:`write_records_csv` and :func:`write_summary_json` store them.
-:class:`SB3Policy` adapts a Stable-Baselines3 / sb3-contrib model to the same interface.
+:class:`wag_gym.evaluation.policy.Policy`) for one episode per task on the native
+WholeArmGrasp environment and returns one :class:`EpisodeRecord` per episode; :func:`summarize`
+reduces records to the table's numbers; :func:`write_records_csv` and :func:`write_summary_json`
+store them. Trained Stable-Baselines3 agents enter as :class:`wag_gym.evaluation.sb3.SB3Policy`.
+
+Policies act on the unwrapped environment with native actions; an encoded id (Box, Discrete)
+only chooses the task family and env arguments, so any agent evaluates on any id.
 
 What is measured (per episode):
 
@@ -30,18 +33,17 @@ import json
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
 
-from wag_gym.envs import N_MODES, decode_mode
+from wag_gym.modes import decode_mode
 
 __all__ = [
     "EpisodeRecord",
-    "SB3Policy",
+    "RECORD_FIELDS",
     "evaluate",
     "summarize",
     "write_records_csv",
@@ -192,7 +194,7 @@ def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
     base = env.unwrapped
     start = time.perf_counter()
     options = {"task_family": "default"} if seed is None else {"task_seed": seed}
-    obs, info = env.reset(options=options)
+    obs, info = base.reset(options=options)
     t0 = time.perf_counter()
     policy.reset(base)
     decision = time.perf_counter() - t0
@@ -209,7 +211,7 @@ def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
         decision += time.perf_counter() - t0
         index, _ = base.decode(action)
         modes.append(str(decode_mode(index, base.mode.contacts)))
-        obs, _, terminated, truncated, info = env.step(action)
+        obs, _, terminated, truncated, info = base.step(action)
         done = terminated or truncated
         cost += float(info["cost"])
         planned += float(info["planned_cost"])
@@ -347,130 +349,3 @@ def write_summary_json(summary: dict, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
     return path
-
-
-@dataclass
-class SB3Policy:
-    """A Stable-Baselines3 / sb3-contrib model as a harness policy.
-
-    The model acts in the action encoding of the environment variant it was trained on (read
-    from ``model.action_space``): ``Discrete(16 K)`` (``WholeArmGraspDiscrete-v0``, K bins),
-    ``Box(17,)`` (``WholeArmGraspBox-v0``) or the native ``Tuple``. When the evaluation
-    environment has that same action space the model's action is passed through; otherwise it
-    is decoded into the native action with the variant's own ``decode``
-    (:mod:`wag_gym.envs.wrappers`), so a model trained on a variant can be evaluated on
-    ``WholeArmGrasp-v0``. A ``MaskablePPO`` model gets ``action_masks`` (the native masks
-    repeated per bin for the discrete encoding).
-
-    A deterministic ``MaskablePPO`` with a discrete action space acts by its policy's own forward
-    pass under ``torch.no_grad()``: the features, the actor's latent, the logits and the mode of
-    sb3-contrib's ``MaskableCategorical`` on the masks, which is what ``predict`` computes, without
-    its per-call bookkeeping (training-mode switch, observation checks, distribution argument
-    validation). It gives the same actions (the tests compare them) and saves about 0.1-0.3 ms
-    of ``predict``'s 0.3-1 ms per decision. Other models use ``predict``.
-
-    Args:
-        model: The trained model (``predict(obs, deterministic=..., [action_masks=...])``).
-        deterministic: Passed to ``predict``.
-        name: Name in tables (default the model's class name).
-    """
-
-    model: object
-    deterministic: bool = True
-    name: str = ""
-    n_evaluations: int | None = field(default=None, init=False)
-    planned_cost: float | None = field(default=None, init=False)
-
-    def __post_init__(self) -> None:
-        from gymnasium import spaces
-
-        space = self.model.action_space
-        if isinstance(space, spaces.Discrete) and space.n % N_MODES == 0 and space.n > N_MODES:
-            self.encoding, self.bins = "discrete", int(space.n) // N_MODES
-        elif isinstance(space, spaces.Box) and space.shape == (N_MODES + 1,):
-            self.encoding, self.bins = "box", 0
-        elif isinstance(space, spaces.Tuple):
-            self.encoding, self.bins = "native", 0
-        else:
-            raise ValueError(f"cannot decode the action space {space} of {type(self.model)}")
-        self.name = self.name or type(self.model).__name__
-        self.maskable = type(self.model).__name__ == "MaskablePPO"
-        self._forward = self.maskable and self.deterministic and self.encoding == "discrete"
-        if self._forward:
-            from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
-
-            policy = self.model.policy
-            flat = isinstance(policy.observation_space, spaces.Box)
-            self._forward = isinstance(policy, MaskableActorCriticPolicy) and flat
-            if self._forward:
-                policy.set_training_mode(False)  # what predict does on every call
-        self._warm_up()
-
-    def _warm_up(self) -> None:
-        """One throw-away action on a zero observation, so that torch's one-off first-call
-        setup (about 10 ms) is counted as loading the model, not as the first task's decision
-        time."""
-        obs = np.zeros(self.model.observation_space.shape, dtype=np.float32)
-        if self._forward:
-            self._masked_mode(obs, np.ones(self.model.action_space.n, dtype=bool))
-        else:
-            self.model.predict(obs, deterministic=self.deterministic)
-
-    def reset(self, env) -> None:
-        """Nothing to prepare (the model is stateless between episodes)."""
-
-    def act(self, obs: np.ndarray, env):
-        """The model's action, decoded to the native one when ``env`` uses another encoding.
-
-        Args:
-            obs: The observation.
-            env: The unwrapped environment.
-
-        Returns:
-            An action of ``env.action_space``.
-        """
-        kwargs = {"deterministic": self.deterministic}
-        if self.maskable:
-            masks = np.asarray(env.action_masks(), dtype=bool)
-            if self.encoding == "discrete" and masks.size == N_MODES:
-                masks = np.repeat(masks, self.bins)
-            kwargs["action_masks"] = masks
-        if self._forward:
-            action = self._masked_mode(obs, kwargs["action_masks"])
-        else:
-            action, _ = self.model.predict(obs, **kwargs)
-        if env.action_space == self.model.action_space:
-            return action
-        from wag_gym.envs.wrappers import BoxActionEnv, DiscreteActionEnv
-
-        space = self.model.action_space
-        if self.encoding == "discrete":
-            proxy = SimpleNamespace(bins=self.bins, action_space=space)
-            mode, frac = DiscreteActionEnv.decode(proxy, action)
-        elif self.encoding == "box":
-            proxy = SimpleNamespace(
-                masked_decoding=True, action_masks=env.action_masks, action_space=space
-            )
-            mode, frac = BoxActionEnv.decode(proxy, action)
-        else:
-            return action
-        return int(mode), np.array([frac], dtype=np.float32)
-
-    def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
-        """``model.predict(obs, deterministic=True, action_masks=masks)[0]`` of a MaskablePPO.
-
-        The steps of ``MaskableActorCriticPolicy.predict`` for one observation: the observation
-        as a batch of one (``obs_to_tensor``), ``get_distribution`` with the masks and the mode
-        ``argmax(probs)``, with the distribution built without argument validation.
-        """
-        import torch
-        from sb3_contrib.common.maskable.distributions import MaskableCategorical
-
-        policy = self.model.policy
-        with torch.no_grad():
-            x = torch.as_tensor(np.asarray(obs)).reshape((-1, *policy.observation_space.shape))
-            features = policy.extract_features(x, policy.pi_features_extractor)
-            logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
-            logits = logits.view(-1, policy.action_dist.action_dim)
-            dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
-            return torch.argmax(dist.probs, dim=1).numpy().reshape(())

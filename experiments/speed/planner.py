@@ -1,6 +1,6 @@
 """Speed of the randomized planner on the default task, pinned to one core.
 
-Run ``python -m baselines.bench_planner [--it-max 2 10] [--seeds 5] [--precheck] [--json FILE]``.
+Run ``python -m experiments.speed.planner [--it-max 2 10] [--seeds 5] [--precheck] [--json FILE]``.
 For each ``it_max`` and seed ``0..seeds-1`` it runs :class:`~baselines.planner.RandomizedPlanner`
 on :data:`wag_gym.DEFAULT_TASK` and prints the wall time of the search (the re-evaluation of the
 chosen plan by :func:`wag_gym.evaluate_plan` is reported separately), the inverse-problem

@@ -1,0 +1,21 @@
+"""The experiments pipeline: every table and figure under ``results/`` comes from here.
+
+* :mod:`experiments.benchmark` - the main job: every baseline and the shipped agents through the
+  one harness on the default task and held-out tasks (``results/benchmark``); ``--full``
+  retrains the agents first (:mod:`experiments.training_profile`, ``results/learning_curves``);
+* :mod:`experiments.paper` - the reproduction of the paper's section 5 (``results/paper``);
+* :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
+* :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
+* :mod:`experiments.figures` - the figures (transition graph, snapshots, forces);
+* :mod:`experiments.speed` - the speed benchmarks (inverse problem, environment, planner);
+* :mod:`experiments.stress` - memory and robustness under many resets and steps.
+
+Configs live in ``experiments/configs/`` and are read by the one loader
+(:func:`wag_gym.evaluation.config.load_config`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"

@@ -1,0 +1,488 @@
+"""The benchmark (the main job): every baseline and the shipped agents through one harness.
+
+    python -m experiments.benchmark [--config CONFIG] [--out results/benchmark] [--quick]
+    python -m experiments.benchmark --full [--profile-config CONFIG] [--runs runs/full]
+        [--curves-out results/learning_curves] [--pretrained-dir DIR] [--reuse] [--quick]
+
+Runs every entry of the config (``experiments/configs/benchmark.yaml``: the baselines of
+:mod:`baselines.policies` and the pretrained agents of ``agents/pretrained/``, kind ``agent``)
+through :func:`wag_gym.evaluation.harness.evaluate` on the default task and the seeded task
+set, executed in PyBullet, and writes into ``--out``:
+
+* ``records.csv``: one row per episode (:class:`~wag_gym.evaluation.harness.EpisodeRecord`);
+* ``summary.json``: per policy and task set the numbers of
+  :func:`~wag_gym.evaluation.harness.summarize` plus the cost ratio to the reference policy, and
+  the run's metadata;
+* ``table.md`` / ``table.csv``: the table (success rate, executed torque cost mean and sample
+  std over the successful episodes, planned cost, cost ratio to the reference on the tasks both
+  solve, decision wall time per task, inverse-problem evaluations), with a header naming the
+  machine, the date, the config and the total run time;
+* ``figures/``: for the default task, the transition graph (fig. 10), snapshots (fig. 11) and the
+  torques / forces / slip velocities of the configured planner run with its ``trajectory.csv``,
+  and the same figures of every agent's mode sequence.
+
+``--full`` first retrains every agent on several seeds (:mod:`experiments.training_profile`:
+learning curves into ``--curves-out``, the best agent of each variant copied into
+``--pretrained-dir``), then runs the benchmark on the agents it trained. ``--quick`` applies the
+configs' ``quick`` overlays (two tasks, one seed per policy, tiny budgets) for the tests. Bad
+arguments print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+import time
+from pathlib import Path
+
+from experiments import CONFIG_DIR
+from wag_gym.cli import ArgumentParser
+
+__all__ = ["DEFAULT_CONFIG", "TABLE_COLUMNS", "load_benchmark_config", "run", "main"]
+
+DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
+
+#: Keys of a benchmark config.
+CONFIG_KEYS = (
+    "env",
+    "physics",
+    "env_kwargs",
+    "task_seeds",
+    "policies",
+    "reference",
+    "figures",
+    "max_seeds",
+    "kind_params",
+)
+
+#: Columns of ``table.csv``.
+TABLE_COLUMNS = (
+    "policy",
+    "task_set",
+    "episodes",
+    "success_rate",
+    "cost_mean",
+    "cost_std",
+    "planned_cost_mean",
+    "cost_ratio_to_reference",
+    "planned_ratio_to_reference",
+    "ratio_n",
+    "wall_time_mean",
+    "evaluations_mean",
+)
+
+
+def _seeds_spec(spec, where: str) -> list[int]:
+    from wag_gym.evaluation.config import UsageError
+
+    if isinstance(spec, dict):
+        unknown = set(spec) - {"start", "stop"}
+        if unknown or "stop" not in spec:
+            raise UsageError(f"{where} mapping needs 'stop' (and optional 'start'), got {spec!r}")
+        return list(range(int(spec.get("start", 0)), int(spec["stop"])))
+    if isinstance(spec, list) and all(
+        isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in spec
+    ):
+        return list(spec)
+    raise UsageError(f"{where} must be a list of integers >= 0 or {{start, stop}}, got {spec!r}")
+
+
+def load_benchmark_config(
+    path: str | Path = DEFAULT_CONFIG, quick: bool = False, pretrained_dir: str | Path | None = None
+) -> dict:
+    """Read and validate a benchmark config.
+
+    Args:
+        path: The YAML file (see ``experiments/configs/benchmark.yaml``).
+        quick: Apply its ``quick`` overlay.
+        pretrained_dir: Where the ``agent`` entries' ``pretrained`` ids live (default the
+            shipped ``agents/pretrained``).
+
+    Returns:
+        The config with ``task_seeds`` expanded to a list and every policy entry normalised to
+        ``{name, kind, params, seeds}`` (``seeds`` None for a single run; ``kind_params`` and
+        ``max_seeds`` applied; an agent's ``params`` resolved to ``{"run": DIR}``).
+
+    Raises:
+        UsageError: for a missing file, unknown keys or kinds, or malformed entries.
+    """
+    from baselines.policies import POLICY_KINDS
+    from wag_gym.evaluation.config import UsageError, load_config
+
+    cfg = load_config(path, CONFIG_KEYS, quick)
+    where = f"config {cfg['path']!r}"
+    cfg["task_seeds"] = _seeds_spec(cfg.get("task_seeds", []), f"{where}: task_seeds")
+    cfg.setdefault("env", "WholeArmGrasp-v0")
+    cfg.setdefault("physics", "pybullet")
+    cfg["env_kwargs"] = cfg.get("env_kwargs") or {}
+    kind_params = cfg.get("kind_params") or {}
+    max_seeds = cfg.get("max_seeds")
+    kinds = {*POLICY_KINDS, "agent"}
+    entries, names = [], set()
+    for e in cfg.get("policies") or []:
+        if not isinstance(e, dict) or "kind" not in e:
+            raise UsageError(f"{where}: a policy entry needs a 'kind', got {e!r}")
+        bad = set(e) - {"name", "kind", "params", "seeds"}
+        if bad:
+            raise UsageError(f"{where}: policy entry {e!r}: unknown keys {sorted(bad)}")
+        if e["kind"] not in kinds:
+            raise UsageError(
+                f"{where}: unknown policy kind {e['kind']!r}: expected {sorted(kinds)}"
+            )
+        name = str(e.get("name", e["kind"]))
+        if name in names:
+            raise UsageError(f"{where}: policy name {name!r} is used twice")
+        names.add(name)
+        seeds = e.get("seeds")
+        if seeds is not None:
+            seeds = _seeds_spec(seeds, f"{where}: seeds of {name!r}")
+            seeds = seeds[: int(max_seeds)] if max_seeds is not None else seeds
+        params = {**(e.get("params") or {}), **(kind_params.get(e["kind"]) or {})}
+        if e["kind"] == "agent":
+            params = {"run": str(_agent_run(params, pretrained_dir, where))}
+        entries.append({"name": name, "kind": e["kind"], "params": params, "seeds": seeds})
+    if not entries:
+        raise UsageError(f"{where} lists no policies")
+    cfg["policies"] = entries
+    if cfg.get("reference") is not None and cfg["reference"] not in names:
+        raise UsageError(f"{where}: reference {cfg['reference']!r} is not a policy name")
+    cfg["figures"] = cfg.get("figures") or {"planner": {"it_max": 2, "seed": 0}}
+    return cfg
+
+
+def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
+    """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}``."""
+    from agents import PRETRAINED_DIR
+    from wag_gym.evaluation.config import UsageError
+
+    if set(params) == {"pretrained"}:
+        return Path(pretrained_dir or PRETRAINED_DIR) / str(params["pretrained"])
+    if set(params) == {"run"}:
+        return Path(params["run"])
+    raise UsageError(f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}")
+
+
+def _policies(entry: dict):
+    """A fresh policy per seed of a config entry (one without seeds: a single policy)."""
+    from baselines.policies import make_policy
+    from wag_gym.evaluation.sb3 import load_agent
+
+    if entry["kind"] == "agent":
+        yield load_agent(entry["params"]["run"], name=entry["name"])
+        return
+    for seed in entry["seeds"] if entry["seeds"] is not None else [None]:
+        params = dict(entry["params"])
+        if seed is not None:
+            params["seed"] = seed
+        yield make_policy(entry["kind"], name=entry["name"], **params)
+
+
+def _ratios(records, ref: dict, field: str) -> list[float]:
+    out = []
+    for r in records:
+        base = ref.get(r.task)
+        if r.success and base is not None and getattr(base, field) > 0:
+            out.append(getattr(r, field) / getattr(base, field))
+    return out
+
+
+def _fmt(v, spec: str = ".2f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def _figures(cfg: dict, out: Path) -> list[str]:
+    """Figures (a)-(c) on the default task: the configured planner run (with its trajectory.csv),
+    then the mode sequence of every ``agent`` entry, drawn the same way."""
+    from baselines.policies import PlannerPolicy
+    from experiments.figures import episode_figures
+    from wag_gym.evaluation.harness import evaluate
+
+    p = cfg["figures"]["planner"]
+    planner = PlannerPolicy(it_max=int(p["it_max"]), seed=int(p["seed"]))
+    runs = [(planner, f"planner it_max = {planner.it_max}, seed {planner.seed}", "_default")]
+    for e in cfg["policies"]:
+        if e["kind"] == "agent":
+            runs.append((next(_policies(e)), e["name"], f"_{e['name']}"))
+    written: list[str] = []
+    for policy, what, suffix in runs:
+
+        def draw(env, record, policy=policy, what=what, suffix=suffix) -> None:
+            label = (
+                f"default task, {what}; executed cost {record.cost:.2f}, success {record.success}"
+            )
+            planner_run = isinstance(policy, PlannerPolicy)
+            result = policy.result if planner_run else None
+            files = episode_figures(
+                env, result, out / "figures", label, suffix=suffix, trajectory=planner_run
+            )
+            written.extend(str(f) for f in files)
+
+        evaluate(
+            policy,
+            cfg["env"],
+            None,
+            physics=cfg["physics"],
+            env_kwargs=cfg["env_kwargs"],
+            on_episode=draw,
+        )
+    return written
+
+
+def _table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
+    import numpy as np
+
+    from wag_gym.evaluation.harness import summarize
+
+    ref_name = cfg.get("reference")
+    ref = {r.task: r for r in records[ref_name] if r.success} if ref_name else {}
+    rows, summary = [], {}
+    random_set = f"{len(cfg['task_seeds'])} random tasks"
+    for entry in cfg["policies"]:
+        name = entry["name"]
+        summary[name] = {}
+        for task_set, recs in (
+            ("default", [r for r in records[name] if r.task_seed is None]),
+            (random_set, [r for r in records[name] if r.task_seed is not None]),
+        ):
+            if not recs:
+                continue
+            s = summarize(recs)
+            cr = _ratios(recs, ref, "cost")
+            pr = _ratios(recs, ref, "planned_cost")
+            s["cost_ratio_to_reference"] = float(np.mean(cr)) if cr else None
+            s["planned_ratio_to_reference"] = float(np.mean(pr)) if pr else None
+            s["ratio_n"] = len(cr)
+            s["kind"] = entry["kind"]
+            s["params"] = entry["params"]
+            s["seeds"] = entry["seeds"]
+            summary[name][task_set] = s
+            rows.append(
+                {
+                    "policy": name,
+                    "task_set": task_set,
+                    "episodes": s["n_episodes"],
+                    **{k: s[k] for k in TABLE_COLUMNS[3:]},
+                }
+            )
+    return rows, summary
+
+
+def _describe(entry: dict) -> str:
+    """What a policy entry is; for an agent: algorithm, training env id, seed and steps."""
+    from wag_gym.evaluation.sb3 import read_run_config
+
+    if entry["kind"] == "agent":
+        c = read_run_config(entry["params"]["run"])
+        return (
+            f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, "
+            f"{c['num_timesteps']} steps"
+        )
+    return (
+        entry["kind"]
+        + (f" {entry['params']}" if entry["params"] else "")
+        + (f", seeds {entry['seeds']}" if entry["seeds"] is not None else "")
+    )
+
+
+def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
+    m = meta["machine"]
+    lines = [
+        f"# Benchmark on {cfg['env']}",
+        "",
+        f"- date: {meta['date']}",
+        f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPU(s), Python {m['python']}, "
+        f"numpy {m['numpy']}" + (f", commit {m['commit']}" if m["commit"] else ""),
+        f"- config: `{meta['config']}` (sha256 {meta['config_sha256'][:12]})"
+        + (" with the `quick` overlay" if cfg["quick"] else ""),
+        f"- environment: `{cfg['env']}`, physics `{cfg['physics']}`; tasks: the default "
+        f"(paper's) task and the randomized family's task seeds {cfg['task_seeds']}",
+        f"- total run time: {meta['run_time']:.1f} s (policies {meta['policies_time']:.1f} s, "
+        f"figures {meta['figures_time']:.1f} s)",
+        "",
+        "Cost: executed torque cost int tau^T tau dt (eq. 31) of the torques applied in "
+        f"{cfg['physics']}, no failure penalty; mean and sample std over the successful episodes "
+        "(episodes = tasks x policy seeds). Planned: the model cost of the same segments. "
+        f"Ratio: mean of cost / `{cfg.get('reference')}` cost over the episodes whose task both "
+        "solved (n). Wall: decision time per task (policy reset + act: planning), the simulation "
+        "excluded. Evaluations: inverse-problem solves (`solve_segment`) by the policy per task.",
+        "",
+        "| policy | task set | episodes | success | cost mean \u00b1 std | planned | ratio (n) | "
+        "planned ratio | wall [s] | evaluations |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        cost = "-" if r["cost_mean"] is None else f"{r['cost_mean']:.2f} \u00b1 {r['cost_std']:.2f}"
+        lines.append(
+            f"| {r['policy']} | {r['task_set']} | {r['episodes']} | "
+            f"{100 * r['success_rate']:.0f} % | {cost} | {_fmt(r['planned_cost_mean'])} | "
+            f"{_fmt(r['cost_ratio_to_reference'], '.3f')} ({r['ratio_n']}) | "
+            f"{_fmt(r['planned_ratio_to_reference'], '.3f')} | {r['wall_time_mean']:.3f} | "
+            f"{_fmt(r['evaluations_mean'], '.0f')} |"
+        )
+    unsolved = sorted(
+        set.intersection(*[set(t) for t in meta["unsolved"].values()]) if meta["unsolved"] else [],
+        key=lambda t: (t != "default", int(t.split(":")[1]) if ":" in t else -1),
+    )
+    lines += [
+        "",
+        "Tasks no policy solved: " + (", ".join(unsolved) if unsolved else "none") + ".",
+        "",
+        "Policies:",
+        "",
+    ]
+    lines += [f"- `{e['name']}`: {_describe(e)}" for e in cfg["policies"]]
+    lines += [
+        "",
+        "Figures of the default task in `figures/`: `transition_graph_default.png` (fig. 10), "
+        "`snapshots_default.png` (fig. 11), `forces_default.png` of the planner; the same "
+        "`*_{name}.png` for every agent (its mode sequence as a one-path graph); per-episode "
+        "records in `records.csv`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def run(
+    config: str | Path = DEFAULT_CONFIG,
+    out: str | Path = "results/benchmark",
+    quick: bool = False,
+    pretrained_dir: str | Path | None = None,
+) -> dict:
+    """Run every policy of ``config`` and write the results (see the module docstring).
+
+    Args:
+        config: The YAML config.
+        out: Output directory.
+        quick: Apply the config's ``quick`` overlay.
+        pretrained_dir: Where the agents' ``pretrained`` ids live (default the shipped ones).
+
+    Returns:
+        The summary written to ``summary.json``.
+    """
+    from tqdm import tqdm
+
+    from experiments.provenance import file_sha256, machine_info, utc_now
+    from wag_gym.cli import writable_dir
+    from wag_gym.evaluation.harness import evaluate, write_records_csv, write_summary_json
+
+    start = time.perf_counter()
+    cfg = load_benchmark_config(config, quick, pretrained_dir)
+    out = writable_dir(out)
+    tasks = [None, *cfg["task_seeds"]]
+    units = sum(len(e["seeds"] or [None]) for e in cfg["policies"]) * len(tasks)
+    records: dict[str, list] = {}
+    with tqdm(total=units, desc="benchmark", unit="episode", file=sys.stderr) as bar:
+        for entry in cfg["policies"]:
+            records[entry["name"]] = []
+            for policy in _policies(entry):
+                bar.set_postfix_str(f"{entry['name']} seed {getattr(policy, 'seed', '-')}")
+                records[entry["name"]] += evaluate(
+                    policy,
+                    cfg["env"],
+                    tasks,
+                    physics=cfg["physics"],
+                    env_kwargs=cfg["env_kwargs"],
+                    on_episode=lambda env, rec: bar.update(1),
+                )
+    policies_time = time.perf_counter() - start
+    t0 = time.perf_counter()
+    figures = _figures(cfg, out)
+    figures_time = time.perf_counter() - t0
+    write_records_csv([r for recs in records.values() for r in recs], out / "records.csv")
+    rows, summary = _table(cfg, records)
+    meta = {
+        "date": utc_now(),
+        "machine": machine_info(),
+        "config": cfg["path"],
+        "config_sha256": file_sha256(config),
+        "quick": cfg["quick"],
+        "run_time": time.perf_counter() - start,
+        "policies_time": policies_time,
+        "figures_time": figures_time,
+        "figures": figures,
+        "task_seeds": cfg["task_seeds"],
+        "physics": cfg["physics"],
+        "env": cfg["env"],
+        "unsolved": {
+            name: sorted({r.task for r in recs} - {r.task for r in recs if r.success})
+            for name, recs in records.items()
+        },
+    }
+    with (out / "table.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=TABLE_COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    (out / "table.md").write_text(_markdown(cfg, rows, meta))
+    result = {"meta": meta, "policies": summary}
+    write_summary_json(result, out / "summary.json")
+    return result
+
+
+def parser() -> ArgumentParser:
+    """The command line's parser (see the module docstring)."""
+    p = ArgumentParser(
+        prog="python -m experiments.benchmark",
+        description="The benchmark: every baseline and the shipped agents through one harness, "
+        "executed in PyBullet; writes table.md/table.csv, records.csv, summary.json and figures.",
+    )
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="benchmark config (YAML)")
+    p.add_argument("--out", default="results/benchmark", help="output directory")
+    p.add_argument(
+        "--quick", action="store_true", help="the configs' tiny 'quick' overlay (for the tests)"
+    )
+    p.add_argument(
+        "--full", action="store_true", help="retrain every agent on several seeds first"
+    )
+    p.add_argument(
+        "--profile-config", default=None, help="training profile config of --full (YAML)"
+    )
+    p.add_argument("--runs", default="runs/full", help="--full: directory of the training runs")
+    p.add_argument(
+        "--curves-out",
+        default="results/learning_curves",
+        help="--full: output directory of the learning curves",
+    )
+    p.add_argument(
+        "--pretrained-dir",
+        default=None,
+        help="directory of the agents the benchmark evaluates (default: the shipped "
+        "agents/pretrained); --full writes the best agents there",
+    )
+    p.add_argument(
+        "--reuse", action="store_true", help="--full: keep runs whose model.zip already exists"
+    )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring); returns the exit status."""
+    from wag_gym.cli import report
+
+    try:
+        args = parser().parse_args(argv)
+        pretrained = args.pretrained_dir
+        if args.full:
+            from experiments import training_profile
+
+            res = training_profile.run_full(
+                args.profile_config or training_profile.PROFILE_CONFIG,
+                args.runs,
+                args.curves_out,
+                pretrained or training_profile.default_pretrained_dir(),
+                quick=args.quick,
+                reuse=args.reuse,
+            )
+            print(
+                f"training profile: {len(res['durations'])} runs in {res['train_time']:.0f} s; "
+                f"curves in {args.curves_out}; agents in {res['pretrained_dir']}"
+            )
+            pretrained = res["pretrained_dir"]
+        res = run(args.config, args.out, args.quick, pretrained)
+    except ValueError as exc:  # UsageError and the checks of the configs' values
+        return report(exc)
+    print(f"wrote {args.out}/table.md ({res['meta']['run_time']:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,7 @@
+"""Speed benchmarks; each prints its figures (nothing here is a timed test).
+
+* ``python -m experiments.speed.inverse`` - the inverse problem (compiled kernel vs reference);
+* ``python -m experiments.speed.env`` - environment episodes per second (model and PyBullet),
+  ``action_masks`` timing, PyBullet overhead against raw stepping;
+* ``python -m experiments.speed.planner`` - the paper's planner at it_max = 2 and 10.
+"""

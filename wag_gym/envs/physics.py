@@ -1,0 +1,204 @@
+"""The environment's physics: one small interface, two implementations.
+
+A physics backend puts the world in a task's starting state, runs a planned segment (a
+:class:`~wag_gym.mechanics.inverse.PlanResult` of the analytic model) and reports what happened
+as a :class:`SegmentOutcome`: the measured end state, the cost of the torques actually applied
+(eq. 31) and the failure, if any.
+
+* :class:`ModelPhysics` (``physics="model"``): the analytic model is the world. The outcome is
+  the plan itself (its end state, its planned cost); nothing can go wrong beyond the plan.
+* :class:`PyBulletPhysics` (``physics="pybullet"``): the plan is executed in PyBullet
+  (:func:`wag_gym.sim.executor.execute_plan`: planned torques as feedforward plus PD tracking);
+  the outcome is what PyBullet measured, and a lost contact or a drift from the plan fails it.
+
+Both can give a :class:`~wag_gym.sim.scene.GraspScene` at a state for rendering
+(:meth:`Physics.scene_at`); the model builds one only when asked.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from wag_gym.failures import FailureCode
+from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
+from wag_gym.modes import ContactMode
+from wag_gym.task import TaskParams
+
+__all__ = ["SegmentOutcome", "Physics", "ModelPhysics", "PyBulletPhysics", "make_physics"]
+
+
+@dataclass
+class SegmentOutcome:
+    """What the world did with a planned segment.
+
+    Attributes:
+        q: Measured object pose at the segment's end, shape (3,).
+        theta: Measured joint angles at the end, shape (4,).
+        theta_dot: Measured joint velocities at the end, shape (4,).
+        cost: ``int tau^T tau dt`` of the torques actually applied (eq. 31) [N^2 m^2 s].
+        failure: Description of the failure ("" when none).
+        code: Its :class:`~wag_gym.failures.FailureCode` (``NONE`` when none).
+        execution: PyBullet's :class:`~wag_gym.sim.executor.ExecutionResult` (None for the
+            model).
+        info: Extra ``info`` entries (PyBullet: pose errors, contacts measured).
+    """
+
+    q: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    cost: float
+    failure: str = ""
+    code: FailureCode = FailureCode.NONE
+    execution: object | None = None
+    info: dict = field(default_factory=dict)
+
+
+class Physics(Protocol):
+    """The interface of a physics backend (see the module docstring)."""
+
+    name: str
+
+    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
+        """Put the world in ``task``'s starting state with the hand at ``theta`` holding the
+        object in ``mode``."""
+
+    def run(self, plan: PlanResult) -> SegmentOutcome:
+        """Run one planned segment from the current state."""
+
+    def scene_at(self, q: np.ndarray, theta: np.ndarray):
+        """A :class:`~wag_gym.sim.scene.GraspScene` showing the state ``(q, theta)``."""
+
+    def close(self) -> None:
+        """Release the backend's resources; it can be reset again afterwards."""
+
+
+class _SceneOwner:
+    """Keeps one :class:`~wag_gym.sim.scene.GraspScene` per task, rebuilt when the task changes."""
+
+    def __init__(self) -> None:
+        self._scene = None
+
+    def _scene_for(self, task: TaskParams):
+        if self._scene is not None and self._scene.task != task:
+            self.close()
+        if self._scene is None:
+            from wag_gym.sim.scene import GraspScene  # PyBullet only when a scene is needed
+
+            self._scene = GraspScene(task)
+        return self._scene
+
+    def close(self) -> None:
+        if self._scene is not None:
+            self._scene.close()
+            self._scene = None
+
+    def __getstate__(self) -> dict:
+        """Everything but the PyBullet client (rebuilt on demand)."""
+        return {**self.__dict__, "_scene": None}
+
+
+class ModelPhysics(_SceneOwner):
+    """The analytic model as the world: the outcome of a segment is its plan."""
+
+    name = "model"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._task: TaskParams | None = None
+
+    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
+        self._task = task
+
+    def run(self, plan: PlanResult) -> SegmentOutcome:
+        return SegmentOutcome(
+            q=plan.q[-1].copy(),
+            theta=plan.theta[-1].copy(),
+            theta_dot=plan.theta_dot[-1].copy(),
+            cost=float(plan.cost),
+        )
+
+    def scene_at(self, q: np.ndarray, theta: np.ndarray):
+        scene = self._scene_for(self._task)
+        scene.reset(q, theta)
+        return scene
+
+
+class PyBulletPhysics(_SceneOwner):
+    """PyBullet as the world: planned torques as feedforward plus PD tracking.
+
+    Args:
+        settings: The executor's gains and tolerances
+            (:class:`~wag_gym.sim.executor.ExecutionSettings`; None for the defaults).
+        solver_settings: Settings of the inverse problem that gives the holding torques at reset.
+        hold_time: Length [s] of the static segment whose first torques hold the grasp at reset.
+    """
+
+    name = "pybullet"
+
+    def __init__(
+        self, settings=None, solver_settings: SolverSettings | None = None, hold_time: float = 0.1
+    ) -> None:
+        super().__init__()
+        self.settings = settings
+        self.solver_settings = solver_settings or SolverSettings()
+        self.hold_time = float(hold_time)
+
+    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
+        scene = self._scene_for(task)
+        scene.reset(task.q_start, theta)
+        # hold the grasp: the static torques of the initial state (the plan's first instant)
+        hold = solve_segment(
+            task, mode, 0.0, min(self.hold_time, task.t_goal), theta, settings=self.solver_settings
+        )
+        scene.apply_torques(hold.tau[0])
+
+    def run(self, plan: PlanResult) -> SegmentOutcome:
+        from wag_gym.sim.executor import execute_plan
+
+        if self._scene is None:
+            raise RuntimeError("PyBulletPhysics.run() before reset()")
+        ex = execute_plan(self._scene, plan, self.settings)
+        failure, code = "", FailureCode.NONE
+        if ex.failure:
+            failure = f"PyBullet: {ex.failure} at t={ex.failure_time:.3f}"
+            code = FailureCode.PYBULLET_EXECUTION
+        return SegmentOutcome(
+            q=ex.q[-1].copy(),
+            theta=ex.theta[-1].copy(),
+            theta_dot=ex.theta_dot[-1].copy(),
+            cost=float(ex.cost),
+            failure=failure,
+            code=code,
+            execution=ex,
+            info={
+                "new_contacts_measured": tuple(int(k) for k, _ in ex.new_contacts),
+                "pose_error_mm": 1e3 * ex.final_position_error,
+                "pose_error_deg": math.degrees(ex.final_angle_error),
+                "max_pose_error_mm": 1e3 * float(ex.position_error.max()),
+            },
+        )
+
+    def scene_at(self, q: np.ndarray, theta: np.ndarray):
+        if self._scene is None:
+            raise RuntimeError("PyBulletPhysics.scene_at() before reset()")
+        return self._scene
+
+
+def make_physics(
+    name: str, execution_settings=None, solver_settings: SolverSettings | None = None,
+    hold_time: float = 0.1,
+) -> Physics:
+    """The backend named ``name`` (``"pybullet"`` or ``"model"``).
+
+    Raises:
+        ValueError: for another name.
+    """
+    if name == "model":
+        return ModelPhysics()
+    if name == "pybullet":
+        return PyBulletPhysics(execution_settings, solver_settings, hold_time)
+    raise ValueError(f"physics must be 'pybullet' or 'model', got {name!r}")

@@ -1,0 +1,389 @@
+"""Trained Stable-Baselines3 / sb3-contrib agents: the algorithms, the run format, the policy.
+
+* :data:`ALGOS` - the algorithms the project trains and the action encoding each fits;
+* the **run format** of ``python -m agents.train``: a directory with ``model.zip`` (and
+  ``vecnormalize.pkl``, ``replay_buffer.pkl`` when present), ``config.yaml`` (the exact resolved
+  config: ``algo``, ``env_id``, ...), ``versions.json``; :func:`save_run` writes it,
+  :func:`load_agent` reads it back as a harness policy;
+* :class:`SB3Policy` - a model as a :class:`~wag_gym.evaluation.policy.Policy` on the native
+  environment.
+
+torch and SB3 are imported only when a model is built or loaded (``pip install wag_gym[agents]``),
+so the environment and the baselines work without them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import json
+import pickle
+import platform
+import re
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from wag_gym.envs.encodings import decode_box, decode_discrete, native_action_of
+from wag_gym.evaluation.config import UsageError
+from wag_gym.modes import N_MODES
+
+__all__ = [
+    "ALGOS",
+    "AlgoSpec",
+    "BOX_IDS",
+    "DISCRETE_IDS",
+    "get_algo",
+    "canonical_id",
+    "SB3Policy",
+    "sibling_path",
+    "write_run_info",
+    "save_run",
+    "load_model",
+    "load_agent",
+    "read_run_config",
+    "versions",
+]
+
+BOX_IDS = ("WholeArmGraspBox-v0", "WholeArmGraspRandomBox-v0")
+DISCRETE_IDS = ("WholeArmGraspDiscrete-v0", "WholeArmGraspRandomDiscrete-v0")
+
+
+@dataclass(frozen=True)
+class AlgoSpec:
+    """An algorithm of the training CLI.
+
+    Attributes:
+        name: The CLI name.
+        module: The module of its class.
+        class_name: The Stable-Baselines3 / sb3-contrib class.
+        env_ids: The environment ids whose action space the algorithm fits.
+        off_policy: Whether it has a replay buffer.
+    """
+
+    name: str
+    module: str
+    class_name: str
+    env_ids: tuple[str, ...]
+    off_policy: bool = False
+
+    @property
+    def cls(self):
+        """The algorithm's class (imports SB3)."""
+        return getattr(importlib.import_module(self.module), self.class_name)
+
+
+ALGOS: dict[str, AlgoSpec] = {
+    "ppo": AlgoSpec("ppo", "stable_baselines3", "PPO", BOX_IDS),
+    "a2c": AlgoSpec("a2c", "stable_baselines3", "A2C", BOX_IDS),
+    "sac": AlgoSpec("sac", "stable_baselines3", "SAC", BOX_IDS, off_policy=True),
+    "dqn": AlgoSpec("dqn", "stable_baselines3", "DQN", DISCRETE_IDS, off_policy=True),
+    "maskable_ppo": AlgoSpec("maskable_ppo", "sb3_contrib", "MaskablePPO", DISCRETE_IDS),
+}
+
+
+def canonical_id(env_id: str) -> str:
+    """The registered id without the ``wag_gym:`` module prefix."""
+    return env_id.removeprefix("wag_gym:")
+
+
+def get_algo(algo: str, env_id: str) -> AlgoSpec:
+    """The algorithm ``algo``, checked against the environment id.
+
+    Raises:
+        UsageError: for an unknown algorithm or an id whose action space it does not fit.
+    """
+    if algo not in ALGOS:
+        raise UsageError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
+    spec = ALGOS[algo]
+    if canonical_id(env_id) not in spec.env_ids:
+        raise UsageError(
+            f"algo {algo} cannot train on {env_id!r}; allowed env ids: {', '.join(spec.env_ids)}"
+        )
+    return spec
+
+
+# ---------------------------------------------------------------------------- the policy
+@dataclass
+class SB3Policy:
+    """A Stable-Baselines3 / sb3-contrib model as a harness policy on the native environment.
+
+    The model acts in the action encoding it was trained in (read from ``model.action_space``):
+    ``Discrete(16 K)`` (K switching-time bins), ``Box(17,)`` or the native ``Tuple``; its action
+    is decoded into the native action with the encoding's own decoder
+    (:func:`~wag_gym.envs.encodings.decode_discrete`, :func:`~wag_gym.envs.encodings.decode_box`
+    with the native masks), so an agent trained on any id evaluates on any id: they share the
+    observation. A ``MaskablePPO`` model gets ``action_masks`` (the native masks repeated per bin
+    for the discrete encoding). Observations are normalised with the run's ``VecNormalize``
+    statistics when it was trained with them (``obs_normalizer``; by default the model's own
+    live ``VecNormalize`` during training).
+
+    A deterministic ``MaskablePPO`` with a discrete action space acts by its policy's own forward
+    pass under ``torch.no_grad()``: the features, the actor's latent, the logits and the mode of
+    sb3-contrib's ``MaskableCategorical`` on the masks, which is what ``predict`` computes, without
+    its per-call bookkeeping (training-mode switch, observation checks, distribution argument
+    validation). It gives the same actions (the tests compare them) and saves about 0.1-0.3 ms
+    of ``predict``'s 0.3-1 ms per decision. Other models use ``predict``.
+
+    Args:
+        model: The trained model (``predict(obs, deterministic=..., [action_masks=...])``).
+        deterministic: Passed to ``predict``.
+        name: Name in tables (default the model's class name).
+        obs_normalizer: A ``VecNormalize`` whose ``normalize_obs`` applies to observations
+            (default: ``model.get_vec_normalize_env()``, None without normalisation).
+    """
+
+    model: object
+    deterministic: bool = True
+    name: str = ""
+    obs_normalizer: object | None = None
+    n_evaluations: int | None = field(default=None, init=False)
+    planned_cost: float | None = field(default=None, init=False)
+
+    def __post_init__(self) -> None:
+        from gymnasium import spaces
+
+        space = self.model.action_space
+        if isinstance(space, spaces.Discrete) and space.n % N_MODES == 0 and space.n > N_MODES:
+            self.encoding, self.bins = "discrete", int(space.n) // N_MODES
+        elif isinstance(space, spaces.Box) and space.shape == (N_MODES + 1,):
+            self.encoding, self.bins = "box", 0
+        elif isinstance(space, spaces.Tuple):
+            self.encoding, self.bins = "native", 0
+        else:
+            raise ValueError(
+                f"cannot decode the action space {space} of {type(self.model).__name__}: "
+                f"expected Discrete(16 K), Box(17,) or the native Tuple of WholeArmGrasp-v0"
+            )
+        self.name = self.name or type(self.model).__name__
+        if self.obs_normalizer is None and hasattr(self.model, "get_vec_normalize_env"):
+            self.obs_normalizer = self.model.get_vec_normalize_env()
+        self.maskable = type(self.model).__name__ == "MaskablePPO"
+        self._forward = self.maskable and self.deterministic and self.encoding == "discrete"
+        if self._forward:
+            from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+
+            policy = self.model.policy
+            flat = isinstance(policy.observation_space, spaces.Box)
+            self._forward = isinstance(policy, MaskableActorCriticPolicy) and flat
+            if self._forward:
+                policy.set_training_mode(False)  # what predict does on every call
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """One throw-away action on a zero observation, so that torch's one-off first-call
+        setup (about 10 ms) is counted as loading the model, not as the first task's decision
+        time."""
+        obs = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        if self._forward:
+            self._masked_mode(obs, np.ones(self.model.action_space.n, dtype=bool))
+        else:
+            self.model.predict(obs, deterministic=self.deterministic)
+
+    def reset(self, env) -> None:
+        """Nothing to prepare (the model is stateless between episodes)."""
+
+    def act(self, obs: np.ndarray, env):
+        """The model's action, decoded to the native one.
+
+        Args:
+            obs: The observation (raw; normalised here when the run was trained so).
+            env: The unwrapped environment.
+
+        Returns:
+            A native action ``(mode index, np.array([u]))``.
+        """
+        if self.obs_normalizer is not None:
+            obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
+        kwargs = {"deterministic": self.deterministic}
+        native_masks = None
+        if self.maskable or self.encoding == "box":
+            native_masks = np.asarray(env.action_masks(), dtype=bool)
+        if self.maskable:
+            masks = native_masks
+            if self.encoding == "discrete":
+                masks = np.repeat(masks, self.bins)
+            kwargs["action_masks"] = masks
+        if self._forward:
+            action = self._masked_mode(obs, kwargs["action_masks"])
+        else:
+            action, _ = self.model.predict(obs, **kwargs)
+        if self.encoding == "discrete":
+            return native_action_of(*decode_discrete(action, self.bins))
+        if self.encoding == "box":
+            return native_action_of(*decode_box(action, native_masks))
+        return action
+
+    def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """``model.predict(obs, deterministic=True, action_masks=masks)[0]`` of a MaskablePPO.
+
+        The steps of ``MaskableActorCriticPolicy.predict`` for one observation: the observation
+        as a batch of one (``obs_to_tensor``), ``get_distribution`` with the masks and the mode
+        ``argmax(probs)``, with the distribution built without argument validation.
+        """
+        import torch
+        from sb3_contrib.common.maskable.distributions import MaskableCategorical
+
+        policy = self.model.policy
+        with torch.no_grad():
+            x = torch.as_tensor(np.asarray(obs)).reshape((-1, *policy.observation_space.shape))
+            features = policy.extract_features(x, policy.pi_features_extractor)
+            logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
+            logits = logits.view(-1, policy.action_dist.action_dim)
+            dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
+            return torch.argmax(dist.probs, dim=1).numpy().reshape(())
+
+
+# ---------------------------------------------------------------------------- the run format
+def sibling_path(model_path: str | Path, kind: str) -> Path:
+    """Where the ``kind`` (``vecnormalize`` or ``replay_buffer``) file of a saved model lives.
+
+    ``CheckpointCallback`` names ``rl_model_1000_steps.zip`` ->
+    ``rl_model_vecnormalize_1000_steps.pkl``; a final model ``model.zip`` -> ``vecnormalize.pkl``
+    in the same directory.
+    """
+    path = Path(model_path)
+    match = re.fullmatch(r"(.*)_(\d+)_steps\.zip", path.name)
+    if match:
+        return path.with_name(f"{match.group(1)}_{kind}_{match.group(2)}_steps.pkl")
+    return path.with_name(f"{kind}.pkl")
+
+
+def write_run_info(out: Path, config: dict) -> None:
+    """Write ``config.yaml`` (the exact resolved config) and ``versions.json`` into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (out / "versions.json").write_text(json.dumps(versions(), indent=2) + "\n")
+
+
+def save_run(out: Path, model, config: dict, save_replay_buffer: bool = False) -> Path:
+    """Save the final model with its ``VecNormalize`` statistics, config and versions.
+
+    Writes ``model.zip``, ``vecnormalize.pkl`` (if any), ``replay_buffer.pkl`` (off-policy, if
+    asked) and, with :func:`write_run_info`, ``config.yaml`` and ``versions.json``.
+
+    Returns:
+        The model's path.
+    """
+    path = out / "model.zip"
+    write_run_info(out, config)
+    model.save(path)
+    vecnormalize = model.get_vec_normalize_env()
+    if vecnormalize is not None:
+        vecnormalize.save(str(sibling_path(path, "vecnormalize")))
+    if save_replay_buffer and getattr(model, "replay_buffer", None) is not None:
+        model.save_replay_buffer(sibling_path(path, "replay_buffer"))
+    return path
+
+
+def load_model(spec: AlgoSpec, path: str | Path, env=None, load_replay_buffer: bool = True):
+    """Load a saved model (final or checkpoint) on the CPU, with its replay buffer if present."""
+    model = spec.cls.load(str(path), env=env, device="cpu")
+    buffer = sibling_path(path, "replay_buffer")
+    if spec.off_policy and load_replay_buffer and buffer.is_file():
+        model.load_replay_buffer(buffer)
+    return model
+
+
+def read_run_config(run: str | Path) -> dict:
+    """The ``config.yaml`` of a run directory (or of the directory of a ``.zip`` in one).
+
+    Raises:
+        UsageError: when ``run`` is not a run directory or its config lacks ``algo``/``env_id``.
+    """
+    path = Path(run)
+    if path.suffix == ".zip" and path.is_file():
+        path = path.parent
+    cfg_path = path / "config.yaml"
+    if not (path / "model.zip").is_file() or not cfg_path.is_file():
+        raise UsageError(
+            f"{str(run)!r} is not a training run: expected a directory with model.zip and "
+            f"config.yaml (the output of python -m agents.train)"
+        )
+    try:
+        config = yaml.safe_load(cfg_path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise UsageError(f"{str(cfg_path)!r} is not valid YAML ({exc})") from None
+    missing = [k for k in ("algo", "env_id") if not isinstance(config, dict) or k not in config]
+    if missing:
+        raise UsageError(f"{str(cfg_path)!r} lacks {', '.join(missing)}: not a training run config")
+    if config["algo"] not in ALGOS:
+        raise UsageError(f"{str(cfg_path)!r}: unknown algo {config['algo']!r}")
+    return config
+
+
+def load_agent(run: str | Path, deterministic: bool = True, name: str | None = None) -> SB3Policy:
+    """A training run (:func:`save_run`'s directory) as a harness policy.
+
+    Args:
+        run: The run's directory (``model.zip``, ``config.yaml``, ...).
+        deterministic: Act deterministically.
+        name: Name in tables (default the run's algorithm).
+
+    Raises:
+        UsageError: when ``run`` is not a run directory (see :func:`read_run_config`).
+    """
+    path = Path(run)
+    if path.suffix == ".zip":
+        path = path.parent
+    config = read_run_config(path)
+    spec = ALGOS[config["algo"]]
+    model = load_model(spec, path / "model.zip", load_replay_buffer=False)
+    normalizer = None
+    stats = sibling_path(path / "model.zip", "vecnormalize")
+    if stats.is_file():
+        with stats.open("rb") as fh:
+            normalizer = pickle.load(fh)  # VecNormalize without its venv: normalize_obs only
+        normalizer.training = False
+        normalizer.norm_reward = False
+    return SB3Policy(
+        model, deterministic=deterministic, name=name or config["algo"], obs_normalizer=normalizer
+    )
+
+
+def _wag_gym_version() -> str:
+    try:
+        return importlib.metadata.version("wag_gym")
+    except importlib.metadata.PackageNotFoundError:  # not installed: the source tree's version
+        import wag_gym
+
+        root = Path(wag_gym.__file__).resolve().parent.parent
+        try:  # (tomllib is Python >= 3.11; the project supports 3.10)
+            text = (root / "pyproject.toml").read_text()
+            match = re.search(r'^version\s*=\s*"([^"]+)"', text, re.MULTILINE)
+            version = match.group(1) if match else "unknown"
+        except OSError:
+            version = "unknown"
+        try:
+            commit = subprocess.run(
+                ["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                capture_output=True,
+                text=True,
+                check=True,
+                timeout=10,
+            ).stdout.strip()
+            return f"{version}+git.{commit}"
+        except (OSError, subprocess.SubprocessError):
+            return version
+
+
+def versions() -> dict[str, str]:
+    """Versions of python and the packages a run depends on."""
+    out = {"python": platform.python_version()}
+    for name, dist in (
+        ("numpy", "numpy"),
+        ("torch", "torch"),
+        ("sb3", "stable_baselines3"),
+        ("sb3-contrib", "sb3_contrib"),
+        ("gymnasium", "gymnasium"),
+        ("pybullet", "pybullet"),
+    ):
+        try:
+            out[name] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    out["wag_gym"] = _wag_gym_version()
+    return out
