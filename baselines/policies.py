@@ -76,6 +76,7 @@ __all__ = [
 #: Default time grid [s] of the greedy candidates and of the exhaustive search (8 slots on 2 s).
 TIME_GRID = 0.25
 
+
 def _check_int(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")

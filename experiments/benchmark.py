@@ -430,9 +430,7 @@ def parser() -> ArgumentParser:
     p.add_argument(
         "--quick", action="store_true", help="the configs' tiny 'quick' overlay (for the tests)"
     )
-    p.add_argument(
-        "--full", action="store_true", help="retrain every agent on several seeds first"
-    )
+    p.add_argument("--full", action="store_true", help="retrain every agent on several seeds first")
     p.add_argument(
         "--profile-config", default=None, help="training profile config of --full (YAML)"
     )

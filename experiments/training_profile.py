@@ -152,8 +152,10 @@ def load_profile_config(path: str | Path = PROFILE_CONFIG, quick: bool = False) 
         for e in fixed + randomized:
             e["timesteps"] = cfg["timesteps"]
     for e in fixed + randomized:
-        if isinstance(e["timesteps"], bool) or not isinstance(e["timesteps"], int) or (
-            e["timesteps"] < 1
+        if (
+            isinstance(e["timesteps"], bool)
+            or not isinstance(e["timesteps"], int)
+            or (e["timesteps"] < 1)
         ):
             raise UsageError(f"timesteps must be an integer >= 1, got {e['timesteps']!r}")
     set_algo = cfg.get("set_algo") or {}

@@ -376,3 +376,45 @@ def test_profile_config_errors_name_the_bad_value(tmp_path, text, match):
     path.write_text(text)
     with pytest.raises(UsageError, match=match):
         training_profile.load_profile_config(path)
+
+
+def test_an_agent_evaluates_on_any_id(capsys):
+    """A Box agent on the Discrete id (and the reverse): the agent decodes its own encoding."""
+    from agents import PRETRAINED_DIR
+    from experiments import evaluate as ev
+
+    for run, env_id in (
+        ("WholeArmGraspBox-v0", "WholeArmGraspDiscrete-v0"),
+        ("WholeArmGraspDiscrete-v0", "WholeArmGraspRandomBox-v0"),
+    ):
+        argv = ["--policy", str(PRETRAINED_DIR / run), "--env-id", env_id, "--physics", "model"]
+        assert ev.main(argv) == 0
+        out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        assert out["env_id"] == env_id and out["success_rate"] == 1.0
+
+
+def test_zoo_files_are_generated_from_the_configs(tmp_path):
+    from agents import zoo
+
+    assert zoo.main(["--check"]) == 0
+    stale = tmp_path / "zoo"
+    stale.mkdir()
+    (stale / "ppo.yml").write_text("WholeArmGraspBox-v0: {}\n")
+    assert zoo.main(["--check", "--out", str(stale)]) == 1
+
+
+def test_rl_zoo_trains_with_the_shipped_hyperparameters(tmp_path):
+    from agents.zoo import ZOO_DIR
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "WholeArmGraspBox-v0"]
+        + ["--gym-packages", "wag_gym", "-conf", str(ZOO_DIR / "ppo.yml"), "-n", "256"]
+        + ["--eval-freq", "-1", "--seed", "0"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "env_kwargs={'physics': 'model'}" in proc.stdout  # the fast model physics
+    assert list((tmp_path / "logs" / "ppo").glob("WholeArmGraspBox-v0_*/WholeArmGraspBox-v0.zip"))

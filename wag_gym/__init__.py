@@ -7,50 +7,50 @@ and sliding contacts: the mechanics (:mod:`wag_gym.mechanics`), the initial gras
 (:mod:`wag_gym.sim`), the Gymnasium environments (:mod:`wag_gym.envs`) and the evaluation
 harness (:mod:`wag_gym.evaluation`). The modeling choices are documented in
 ``docs/modeling.md``.
+
+Importing the package registers the Gymnasium ids and nothing else; the names below load their
+modules on first use (so that ``--help`` of a command line answers at once).
 """
 
-from wag_gym.failures import FailureCode
-from wag_gym.grasp import Grasp, initial_grasp
-from wag_gym.mechanics.feasibility import (
-    FeasibilityReport,
-    ModeMatrices,
-    check_feasibility,
-    mode_matrices,
-)
-from wag_gym.mechanics.inverse import (
-    ContactEvent,
-    Failure,
-    PlanResult,
-    SolverSettings,
-    solve_segment,
-)
-from wag_gym.modes import ContactMode, mode_types
-from wag_gym.plan import evaluate_plan
-from wag_gym.task import DEFAULT_TASK, TaskParams
+from __future__ import annotations
 
-__all__ = [
-    "DEFAULT_TASK",
-    "TaskParams",
-    "ContactMode",
-    "mode_types",
-    "Grasp",
-    "initial_grasp",
-    "SolverSettings",
-    "PlanResult",
-    "Failure",
-    "FailureCode",
-    "ContactEvent",
-    "solve_segment",
-    "evaluate_plan",
-    "ModeMatrices",
-    "mode_matrices",
-    "FeasibilityReport",
-    "check_feasibility",
-]
+import importlib
 
-__version__ = "0.1.0"
+from wag_gym import envs  # noqa: F401  (registers the Gymnasium ids; light)
 
-from wag_gym import envs  # noqa: E402, F401  (registers the Gymnasium ids)
-from wag_gym.mechanics.kernel import announce_compilation  # noqa: E402
+#: Public names and the modules that define them.
+_EXPORTS = {
+    "DEFAULT_TASK": "wag_gym.task",
+    "TaskParams": "wag_gym.task",
+    "ContactMode": "wag_gym.modes",
+    "mode_types": "wag_gym.modes",
+    "FailureCode": "wag_gym.failures",
+    "Grasp": "wag_gym.grasp",
+    "initial_grasp": "wag_gym.grasp",
+    "SolverSettings": "wag_gym.mechanics.inverse",
+    "PlanResult": "wag_gym.mechanics.inverse",
+    "Failure": "wag_gym.mechanics.inverse",
+    "ContactEvent": "wag_gym.mechanics.inverse",
+    "solve_segment": "wag_gym.mechanics.inverse",
+    "evaluate_plan": "wag_gym.plan",
+    "ModeMatrices": "wag_gym.mechanics.feasibility",
+    "mode_matrices": "wag_gym.mechanics.feasibility",
+    "FeasibilityReport": "wag_gym.mechanics.feasibility",
+    "check_feasibility": "wag_gym.mechanics.feasibility",
+}
 
-announce_compilation()
+__all__ = list(_EXPORTS)
+
+__version__ = "0.2.0"
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'wag_gym' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])

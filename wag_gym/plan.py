@@ -235,8 +235,7 @@ def parser() -> ArgumentParser:
     p.add_argument(
         "--switch-times",
         default="",
-        help="comma-separated switching times [s], one fewer than modes, increasing in "
-        "(0, t_goal)",
+        help="comma-separated switching times [s], one fewer than modes, increasing in (0, t_goal)",
     )
     p.add_argument(
         "--task",

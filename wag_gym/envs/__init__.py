@@ -20,16 +20,19 @@ Box), so ``env.unwrapped`` is always the native :class:`WholeArmGraspEnv`.
 
 from __future__ import annotations
 
+import importlib
+
 import gymnasium as gym
 
-from wag_gym.envs.encodings import (
-    BoxActions,
-    DiscreteActions,
-    ParameterizedActions,
-    decode_box,
-    decode_discrete,
-)
-from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+#: Public names and their modules, loaded on first use (registering the ids imports nothing).
+_EXPORTS = {
+    "WholeArmGraspEnv": "wag_gym.envs.whole_arm_grasp",
+    "BoxActions": "wag_gym.envs.encodings",
+    "DiscreteActions": "wag_gym.envs.encodings",
+    "ParameterizedActions": "wag_gym.envs.encodings",
+    "decode_box": "wag_gym.envs.encodings",
+    "decode_discrete": "wag_gym.envs.encodings",
+}
 
 __all__ = [
     "WholeArmGraspEnv",
@@ -61,3 +64,11 @@ ENV_IDS = tuple(_IDS)
 for _id, (_encoding, _kwargs) in _IDS.items():
     if _id not in gym.registry:
         gym.register(id=_id, entry_point=_ENTRY[_encoding], kwargs=_kwargs)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'wag_gym.envs' has no attribute {name!r}")

@@ -189,7 +189,9 @@ class PyBulletPhysics(_SceneOwner):
 
 
 def make_physics(
-    name: str, execution_settings=None, solver_settings: SolverSettings | None = None,
+    name: str,
+    execution_settings=None,
+    solver_settings: SolverSettings | None = None,
     hold_time: float = 0.1,
 ) -> Physics:
     """The backend named ``name`` (``"pybullet"`` or ``"model"``).

@@ -463,8 +463,10 @@ class WholeArmGraspEnv(gym.Env):
         """Check the mode at ``t_j`` ((22)-(28), eq. 32), solve the segment, test the torques."""
         report = check_feasibility(mode=mode, **self._check_args())
         if not report.feasible:
-            return None, f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}", (
-                FailureCode(report.code)
+            return (
+                None,
+                f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}",
+                (FailureCode(report.code)),
             )
         plan = solve_segment(
             self.task,
@@ -487,9 +489,11 @@ class WholeArmGraspEnv(gym.Env):
             return plan, f"{f.condition}{where} at t={f.time:.3f}", FailureCode(f.code)
         peak = float(np.abs(plan.tau).max()) if len(plan.tau) else 0.0
         if peak > self.torque_limit:
-            return plan, (
-                f"torque {peak:.1f} N m exceeds torque_limit {self.torque_limit}"
-            ), FailureCode.TORQUE_LIMIT
+            return (
+                plan,
+                (f"torque {peak:.1f} N m exceeds torque_limit {self.torque_limit}"),
+                FailureCode.TORQUE_LIMIT,
+            )
         return plan, "", FailureCode.NONE
 
     def _advance(self, plan: PlanResult, outcome: SegmentOutcome, t_next: float) -> None:

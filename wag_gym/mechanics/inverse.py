@@ -63,6 +63,7 @@ __all__ = [
     "check_state",
 ]
 
+
 @dataclass(frozen=True)
 class SolverSettings:
     """Numerical settings of the inverse problem.

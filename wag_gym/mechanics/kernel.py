@@ -340,3 +340,6 @@ def announce_compilation(stream=None) -> bool:
         file=stream or sys.stderr,
     )
     return True
+
+
+announce_compilation()
