@@ -49,8 +49,8 @@ Choices the paper leaves open (defaults, all parameters):
   :func:`wag_gym.check_feasibility` (24)-(28) at the start state and skipped when it fails. Off by
   default: on the default task it never rejects a mode (the failures are force conditions, eq.
   4-6, which it does not test) and a failing segment already stops at its first instant, for
-  about the price of the check: it made ``it_max = 10`` about 25 % slower (``bench_planner
-  --precheck``).
+  about the price of the check: it made ``it_max = 10`` about 25 % slower (``python -m
+  experiments.speed.planner --precheck``).
 
 After selection the chosen plan is evaluated again from scratch with
 :func:`wag_gym.evaluate_plan`; :attr:`PlannerResult.consistent` records that its cost equals the

@@ -1,7 +1,7 @@
 # MaskablePPO (sb3-contrib) on the Discrete(80) encoding: 16 modes x 5 switching-time bins,
 # with the environment's action_masks. Top-level keys are MaskablePPO arguments, except the run
 # settings policy, vec_env, progress_bar, env_kwargs, normalize, eval, checkpoint
-# (agents/common.py). Sections: `default`, then one per env id, merged in that order.
+# (agents/config.py). Sections: `default`, then one per env id, merged in that order.
 default:
   policy: MlpPolicy
   vec_env: subproc

@@ -1,6 +1,6 @@
 # PPO on the Box(17) encoding: 16 mode scores (argmax over the modes action_masks allows) and the
 # switching fraction. Top-level keys are PPO arguments, except the run settings policy, vec_env,
-# progress_bar, env_kwargs, normalize, eval, checkpoint (agents/common.py). Sections: `default`,
+# progress_bar, env_kwargs, normalize, eval, checkpoint (agents/config.py). Sections: `default`,
 # then one per env id, merged in that order.
 default:
   policy: MlpPolicy

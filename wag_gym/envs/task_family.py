@@ -98,7 +98,7 @@ def sample_task(rng: np.random.Generator, max_tries: int = 50) -> tuple[TaskPara
 def seeded_task(seed: int) -> tuple[TaskParams, Grasp]:
     """Task number ``seed`` of the family.
 
-    ``baselines.run_all`` uses seeds 0..19; the agents' benchmark uses 1000..1019, held out from
-    the training pool ``0 .. task_pool - 1`` of the randomized variants.
+    The benchmark (``experiments/configs/benchmark.yaml``) uses 1000..1019, held out from the
+    training pool ``0 .. task_pool - 1`` of the randomized variants.
     """
     return sample_task(np.random.default_rng([0x5A6, int(seed)]))

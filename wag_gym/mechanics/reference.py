@@ -6,7 +6,7 @@ normal equations, singular values from ``numpy.linalg.svd`` and principal minors
 ``numpy.linalg.det`` for (24)-(28), the force QP of eq. 32 through qpsolvers instead of the closed
 form, and a Python RK4 loop. The contact geometry, the mode matrices and the policy rules (sliding
 direction, touch rule) are the shared kernels, so a disagreement points at the fast numerics.
-It is about 20 times slower (``python -m wag_gym.bench``) and is used by the tests and the
+It is about 20 times slower (``python -m experiments.speed.inverse``) and is used by the tests and the
 benchmark only. It stops at the first contact event (the tests compare the two paths on plans
 without events; events are tested on the compiled path).
 """

@@ -11,7 +11,7 @@ distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-5
 well above the plan's motion, well below the 1 kHz step: ``omega dt ~ 0.05``) and ``K_d`` a
 damping ratio of ~0.7-1. The feedforward does the work; the PD terms only absorb the mismatch
 between the rigid model and Bullet's soft, iterative contacts, so they add little to the
-torque cost (measured by ``tests/test_executor.py`` and the environment benchmark).
+torque cost (measured by ``tests/test_scene.py`` and ``python -m experiments.speed.env``).
 
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
