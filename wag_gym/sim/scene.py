@@ -60,6 +60,7 @@ any number of the model. Conventions are those of :mod:`wag_gym.task`:
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import sys
@@ -77,11 +78,13 @@ __all__ = [
     "ellipse_vertex_count",
     "outline_error_bound",
     "hull_vertices_2d",
+    "object_mesh",
     "OBJECT_DEPTH",
     "HULL_MARGIN",
     "MESH_TOLERANCE",
     "MAX_DT",
     "NUM_SOLVER_ITERATIONS",
+    "MESH_CACHE_SIZE",
 ]
 
 OBJECT_DEPTH = 0.05
@@ -94,6 +97,8 @@ MAX_DT = 1e-3
 """Largest allowed physics step [s] (1 kHz)."""
 NUM_SOLVER_ITERATIONS = 150
 """Fixed number of constraint-solver iterations per step."""
+MESH_CACHE_SIZE = 512
+"""Object geometries whose PyBullet mesh arguments :func:`object_mesh` keeps (about 54 KB each)."""
 
 _Y_TO_X = (0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4))  # turns local z onto x
 _AXIS = (0.0, -1.0, 0.0)  # +x toward +z
@@ -164,6 +169,41 @@ def hull_vertices_2d(a: float, b: float, n: int, margin: float = HULL_MARGIN) ->
     nx, nz = b * c, a * s
     norm = np.hypot(nx, nz)
     return np.stack([a * c - margin * nx / norm, b * s - margin * nz / norm], axis=1)
+
+
+@functools.lru_cache(maxsize=MESH_CACHE_SIZE)
+def object_mesh(a: float, b: float, n: int) -> tuple[tuple, tuple, tuple]:
+    """The object's mesh arguments for PyBullet, built once per geometry and cached.
+
+    PyBullet 3.2.x leaks references to the ``vertices`` and ``indices`` sequences (and to each
+    vertex) passed to ``createCollisionShape`` / ``createVisualShape``: it never frees them, so
+    fresh lists on every build grew the process by about 54 KB per reset. Passing the same
+    cached tuples makes the leaked references point at objects that live on anyway, so a
+    rebuild of an already seen geometry allocates nothing. Each new geometry still costs its
+    mesh once (about 54 KB; the cache keeps the :data:`MESH_CACHE_SIZE` most recent).
+
+    Args:
+        a: Semi-axis along body x [m].
+        b: Semi-axis along body z [m].
+        n: Number of outline vertices (:func:`ellipse_vertex_count`).
+
+    Returns:
+        ``(hull, visual_vertices, visual_indices)``: the collision hull's ``2 n`` vertices (the
+        :func:`hull_vertices_2d` outline at ``y = -+OBJECT_DEPTH / 2``), the visual prism's
+        ``2 n + 2`` vertices on the true ellipse (the two cap centres last) and its triangle
+        indices (fans on the caps, quads on the side), all as tuples of floats / ints.
+    """
+    h = 0.5 * OBJECT_DEPTH
+    hull = tuple((float(x), y, float(z)) for y in (-h, h) for x, z in hull_vertices_2d(a, b, n))
+    psi = 2.0 * np.pi * np.arange(n) / n
+    ring = [(float(a * np.cos(s)), float(b * np.sin(s))) for s in psi]
+    vv = tuple((x, y, z) for y in (-h, h) for x, z in ring) + ((0.0, -h, 0.0), (0.0, h, 0.0))
+    idx = []
+    for i in range(n):
+        j = (i + 1) % n
+        idx += [2 * n, j, i, 2 * n + 1, n + i, n + j]  # caps
+        idx += [i, j, n + j, i, n + j, n + i]  # side
+    return hull, vv, tuple(idx)
 
 
 @dataclass(frozen=True)
@@ -422,20 +462,9 @@ class GraspScene:
     def _build_object(self) -> int:
         t, c = self.task, self._bc
         a, b = t.semi_axes
-        n = self.mesh_vertex_count
         h = 0.5 * OBJECT_DEPTH
-        hull = hull_vertices_2d(a, b, n)
-        verts = [(float(x), y, float(z)) for y in (-h, h) for x, z in hull]
-        col = c.createCollisionShape(pybullet.GEOM_MESH, vertices=verts)
-        # visual: the true ellipse, a prism triangulated by fans and side quads
-        psi = 2.0 * np.pi * np.arange(n) / n
-        ring = [(float(a * np.cos(s)), float(b * np.sin(s))) for s in psi]
-        vv = [(x, y, z) for y in (-h, h) for x, z in ring] + [(0.0, -h, 0.0), (0.0, h, 0.0)]
-        idx = []
-        for i in range(n):
-            j = (i + 1) % n
-            idx += [2 * n, j, i, 2 * n + 1, n + i, n + j]  # caps
-            idx += [i, j, n + j, i, n + j, n + i]  # side
+        hull, vv, idx = object_mesh(a, b, self.mesh_vertex_count)
+        col = c.createCollisionShape(pybullet.GEOM_MESH, vertices=hull)
         vis = c.createVisualShape(
             pybullet.GEOM_MESH, vertices=vv, indices=idx, rgbaColor=_OBJECT_RGBA
         )
