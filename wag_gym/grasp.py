@@ -188,6 +188,41 @@ def _segments_cross(p0, p1, q0, q1, min_dist) -> bool:
     return min(dist(p0, p1, q0), dist(p0, p1, q1), dist(q0, q1, p0), dist(q0, q1, p1)) < min_dist
 
 
+#: Largest ``n_points`` of :func:`initial_grasp` (one candidate per 0.25 deg of the outline).
+MAX_POINTS = 1440
+
+
+def _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, task) -> None:
+    """One-line ``ValueError`` for an option of :func:`initial_grasp` outside its range."""
+    if not isinstance(task, TaskParams):
+        raise ValueError(f"task must be a TaskParams, got {type(task).__name__}")
+    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+        raise ValueError(f"n_points must be an integer in [8, {MAX_POINTS}], got {n_points!r}")
+    if not 8 <= n_points <= MAX_POINTS:
+        raise ValueError(f"n_points must be in [8, {MAX_POINTS}], got {n_points!r}")
+    half = 0.5 * task.link_length
+    checks = (
+        ("s_margin", s_margin, 0.0, half, f"[0, link_length / 2 = {half:g}) m", True),
+        (
+            "clearance",
+            clearance,
+            0.0,
+            task.link_length,
+            f"[0, link_length = {task.link_length:g}] m",
+            False,
+        ),
+        ("friction_margin", friction_margin, 0.0, 10.0, "[0, 10]", False),
+        ("reach_dt", reach_dt, 1e-4, 1.0, "[1e-4, 1] s", False),
+    )
+    for name, value, lo, hi, text, hi_open in checks:
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a real number in {text}, got {value!r}") from None
+        if not (math.isfinite(v) and lo <= v and (v < hi if hi_open else v <= hi)):
+            raise ValueError(f"{name} must be in {text}, got {value!r}")
+
+
 @functools.lru_cache(maxsize=64)
 def initial_grasp(
     task: TaskParams,
@@ -206,14 +241,20 @@ def initial_grasp(
         clearance: Minimum capsule distance of a proximal link from the object [m].
         friction_margin: Required ``mu / mu_required - 1``.
         reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
-            than the task's for speed (RK4 is accurate enough to tell how far a plan gets).
+            than the task's for speed (RK4 is accurate enough to tell how far a plan gets), at
+            most ``t_goal / 10`` (so at most ``t_goal / task.dt`` steps, bounded by
+            :data:`wag_gym.task.MAX_STEPS`).
 
     Returns:
         The chosen :class:`Grasp`.
 
     Raises:
-        ValueError: when no admissible grasp exists for the task (with the counts that failed).
+        ValueError: when no admissible grasp exists for the task (with the counts that failed),
+            or for an option outside its range (``n_points`` in [8, :data:`MAX_POINTS`],
+            ``s_margin`` in [0, link_length / 2), ``clearance`` in [0, link_length],
+            ``friction_margin`` in [0, 10], ``reach_dt`` in [1e-4, 1] s).
     """
+    _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, task)
     if tuple(task.initial_contacts) != (1, 3):
         raise ValueError(
             f"initial_grasp derives second-link grasps; task.initial_contacts is "
@@ -255,7 +296,8 @@ def initial_grasp(
         )
     ranked.sort(key=lambda c: (c[0], c[1]))
     best, best_reach = None, -1.0
-    coarse = task.replace(dt=max(task.dt, reach_dt))
+    # never finer than the task's step, never coarser than the task admits (t_goal / 10)
+    coarse = task.replace(dt=max(task.dt, min(reach_dt, task.t_goal / 10)))
     for cand in ranked:
         plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand[2])
         reach = task.t_goal if plan.feasible else float(plan.failure.time)

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TaskParams", "DEFAULT_TASK", "packed_index"]
+__all__ = ["TaskParams", "DEFAULT_TASK", "packed_index", "ADMISSIBLE", "MAX_STEPS", "MAX_GRAVITY"]
 
 
 def _finite(name: str, value: float) -> float:
@@ -58,36 +58,89 @@ def _vector(name: str, value, size: int) -> tuple[float, ...]:
     return tuple(float(v) for v in arr)
 
 
+#: Largest number of time steps ``t_goal / dt`` of a task: bounds the memory and time of a plan
+#: over ``[0, t_goal]`` (the inverse problem stores about 0.5 KB per step).
+MAX_STEPS = 100_000
+
+#: Admissible ranges ``(low, high, low_open, unit)`` of the scalar fields (closed above).
+ADMISSIBLE: dict[str, tuple[float, float, bool, str]] = {
+    "link_length": (0.01, 2.0, False, "m"),
+    "link_mass": (0.0, 100.0, True, "kg"),
+    "link_inertia": (0.0, 100.0, True, "kg m^2"),
+    "link_radius": (0.0, 0.05, False, "m"),
+    "palm_length": (0.01, 2.0, False, "m"),
+    "semi_axes": (0.01, 1.0, False, "m"),
+    "object_mass": (0.0, 100.0, True, "kg"),
+    "object_inertia": (0.0, 100.0, True, "kg m^2"),
+    "mu": (0.0, 2.0, False, ""),
+    "t_goal": (0.0, 10.0, True, "s"),
+    "dt": (1e-4, 1e-2, False, "s"),
+}
+#: Largest admissible norm of ``gravity`` [m/s^2] (about 10 g).
+MAX_GRAVITY = 100.0
+
+
+def _range_text(name: str) -> str:
+    lo, hi, lo_open, unit = ADMISSIBLE[name]
+    return f"{'(' if lo_open else '['}{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
+
+
+def _in_range(name: str, value: float) -> float:
+    """``value`` checked against :data:`ADMISSIBLE` (one-line ``ValueError`` naming the field)."""
+    lo, hi, lo_open, _ = ADMISSIBLE[name]
+    if lo_open and lo == 0.0 and value <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {value!r} (admissible: {_range_text(name)})")
+    if (value <= lo if lo_open else value < lo) or value > hi:
+        raise ValueError(f"{name} = {value!r} is outside its admissible range {_range_text(name)}")
+    return value
+
+
 @dataclass(frozen=True)
 class TaskParams:
     """The planar whole-arm grasp system of the paper's section 5 and its task.
 
     Defaults are the paper's numbers (section 5, "Simulation results") unless stated otherwise.
+    Every field has an admissible range ("Admissible: ..." below, :data:`ADMISSIBLE`); the
+    constructor and :meth:`replace` raise a one-line ``ValueError`` naming the field, the value
+    and the range outside it. The ranges admit the paper's task, the randomized family
+    (:data:`wag_gym.envs.tasks.RANGES`) and wider families (goal rotations of +-45 deg, goal
+    shifts of +-5 cm, mu 0.1-0.4), and bound the work of any accepted task: at most
+    :data:`MAX_STEPS` time steps over ``[0, t_goal]``.
 
     Attributes:
-        link_length: Length of every finger link [m]. Paper: 0.30 m.
-        link_mass: Mass of every finger link [kg]. Paper: 0.5 kg.
+        link_length: Length of every finger link [m]. Paper: 0.30 m. Admissible: [0.01, 2] m.
+        link_mass: Mass of every finger link [kg]. Paper: 0.5 kg. Admissible: (0, 100] kg.
         link_inertia: Inertia of every link about its centre of mass [kg m^2]. Paper: 1.67e-3
             (this is m l^2 / 12 for l = 0.20 m, not 0.30 m; taken as given, see modeling notes).
+            Admissible: (0, 100] kg m^2.
         link_com: Distance from a link's proximal joint to its centre of mass [m]. Paper: not
-            given; mid-link (0.15 m) per the modeling notes.
+            given; mid-link (0.15 m) per the modeling notes. Admissible: [0, link_length].
         link_radius: Capsule radius of every link [m]. Paper: zero (lines); 10 mm here because a
-            real finger has thickness and PyBullet needs it (mechanics issue).
-        palm_length: Distance between the two first joints [m]. Paper: 0.20 m.
+            real finger has thickness and PyBullet needs it (mechanics issue). Admissible:
+            [0, 0.05] m (the PyBullet scene needs > 0).
+        palm_length: Distance between the two first joints [m]. Paper: 0.20 m. Admissible:
+            [0.01, 2] m.
         semi_axes: Ellipse semi-axes ``(a, b)`` [m], ``a`` along the body x axis. Paper: full axes
-            0.37 m and 0.30 m.
-        object_mass: Object mass [kg]. Paper: 3.00 kg.
+            0.37 m and 0.30 m. Admissible: each in [0.01, 1] m.
+        object_mass: Object mass [kg]. Paper: 3.00 kg. Admissible: (0, 100] kg.
         object_inertia: Object inertia about its centre [kg m^2]. Paper: 4.25e-2, which equals
-            ``m (a^2 + b^2) / 4`` (modeling notes).
-        mu: Coulomb friction coefficient at every contact. Paper: 0.2.
+            ``m (a^2 + b^2) / 4`` (modeling notes). Admissible: (0, 100] kg m^2.
+        mu: Coulomb friction coefficient at every contact. Paper: 0.2. Admissible: [0, 2] (0:
+            frictionless, which admits no initial grasp; the same range would hold per link).
         gravity: Gravity acceleration in the hand frame ``(g_x, g_z)`` [m/s^2]. Default
-            ``(0, 9.81)``: away from the palm (modeling notes).
+            ``(0, 9.81)``: away from the palm (modeling notes). Admissible: norm at most
+            :data:`MAX_GRAVITY` (100 m/s^2, about 10 g), any direction.
         q_start: Initial object pose ``(x, z, phi)`` [m, m, rad]. Paper: (0, 0.30 m, 20 deg).
-        q_goal: Goal object pose. Paper: (0, 0.15 m, 0 deg).
-        t_goal: Duration of the task [s]. Paper: 2 s.
+            Admissible: ``phi`` in [-pi, pi]; the centre on the fingers' side of the palm
+            (``z > 0``) and within the hand's reach, at most ``palm_length / 2 + 2 link_length
+            + link_radius + max(a, b)`` from the palm midpoint (farther, no link can touch it).
+        q_goal: Goal object pose. Paper: (0, 0.15 m, 0 deg). Admissible: as ``q_start``.
+        t_goal: Duration of the task [s]. Paper: 2 s. Admissible: (0, 10] s.
         dt: Time step of the inverse problem [s]. Not in the paper; 1 ms, the PyBullet step.
+            Admissible: [1e-4, 1e-2] s, at most ``t_goal / 10``, and ``t_goal / dt`` at most
+            :data:`MAX_STEPS` (100,000) steps.
         initial_contacts: Links touching the object at t = 0 (link numbering above). Paper: the
-            second link of each finger.
+            second link of each finger. Admissible: a non-empty set of link indices in 0..3.
     """
 
     link_length: float = 0.30
@@ -124,7 +177,12 @@ class TaskParams:
             raise ValueError(f"link_radius must be >= 0, got {self.link_radius!r}")
         object.__setattr__(self, "mu", _finite("mu", self.mu))
         if self.mu < 0.0:
-            raise ValueError(f"mu must be >= 0, got {self.mu!r}")
+            raise ValueError(f"mu must be >= 0, got {self.mu!r} (admissible: {_range_text('mu')})")
+        if self.dt > self.t_goal / 10:
+            raise ValueError(f"dt={self.dt} must be at most t_goal/10 = {self.t_goal / 10}")
+        for name in ADMISSIBLE:
+            if name != "semi_axes":
+                _in_range(name, getattr(self, name))
         com = _finite("link_com", self.link_com)
         if not 0.0 <= com <= self.link_length:
             raise ValueError(f"link_com must lie in [0, link_length={self.link_length}], got {com}")
@@ -132,13 +190,47 @@ class TaskParams:
         axes = _vector("semi_axes", self.semi_axes, 2)
         if min(axes) <= 0.0:
             raise ValueError(f"semi_axes must be > 0, got {self.semi_axes!r}")
+        for value in axes:
+            if not ADMISSIBLE["semi_axes"][0] <= value <= ADMISSIBLE["semi_axes"][1]:
+                raise ValueError(
+                    f"semi_axes = {self.semi_axes!r}: {value!r} is outside the admissible range "
+                    f"{_range_text('semi_axes')} of each semi-axis"
+                )
         object.__setattr__(self, "semi_axes", axes)
-        object.__setattr__(self, "gravity", _vector("gravity", self.gravity, 2))
-        object.__setattr__(self, "q_start", _vector("q_start", self.q_start, 3))
-        object.__setattr__(self, "q_goal", _vector("q_goal", self.q_goal, 3))
-        if self.dt > self.t_goal / 10:
-            raise ValueError(f"dt={self.dt} must be at most t_goal/10 = {self.t_goal / 10}")
-        contacts = tuple(sorted(set(int(k) for k in self.initial_contacts)))
+        gravity = _vector("gravity", self.gravity, 2)
+        if math.hypot(*gravity) > MAX_GRAVITY:
+            raise ValueError(
+                f"gravity = {self.gravity!r} has norm {math.hypot(*gravity):.6g} m/s^2, more "
+                f"than the admissible {MAX_GRAVITY:g} m/s^2"
+            )
+        object.__setattr__(self, "gravity", gravity)
+        reach = 0.5 * self.palm_length + 2.0 * self.link_length + self.link_radius + max(axes)
+        for name in ("q_start", "q_goal"):
+            pose = _vector(name, getattr(self, name), 3)
+            x, z, phi = pose
+            if not -math.pi <= phi <= math.pi:
+                raise ValueError(f"{name} = {pose!r}: phi = {phi!r} rad must lie in [-pi, pi]")
+            if not z > 0.0:
+                raise ValueError(
+                    f"{name} = {pose!r}: z = {z!r} m must be > 0 (the object on the fingers' "
+                    f"side of the palm)"
+                )
+            if math.hypot(x, z) > reach:
+                raise ValueError(
+                    f"{name} = {pose!r}: the centre is {math.hypot(x, z):.6g} m from the palm "
+                    f"midpoint, beyond the hand's reach of {reach:.6g} m (palm_length / 2 + "
+                    f"2 link_length + link_radius + max(semi_axes))"
+                )
+            object.__setattr__(self, name, pose)
+        if round(self.t_goal / self.dt) > MAX_STEPS:
+            raise ValueError(
+                f"t_goal / dt = {self.t_goal} / {self.dt} is {round(self.t_goal / self.dt)} time "
+                f"steps, more than the admissible {MAX_STEPS}; use a larger dt or a shorter t_goal"
+            )
+        try:
+            contacts = tuple(sorted(set(int(k) for k in self.initial_contacts)))
+        except (TypeError, ValueError):
+            contacts = ()
         if not contacts or any(k not in range(4) for k in contacts):
             raise ValueError(
                 f"initial_contacts must be a non-empty set of link indices in 0..3, "

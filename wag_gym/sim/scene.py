@@ -275,7 +275,9 @@ class GraspScene:
         render: Connect with ``pybullet.GUI`` instead of ``pybullet.DIRECT``.
 
     Raises:
-        ValueError: if ``task.dt`` exceeds :data:`MAX_DT` or ``task.link_radius`` is 0.
+        ValueError: if ``task.dt`` exceeds :data:`MAX_DT`, ``task.link_radius`` is 0 or the
+            ellipse is so elongated that its smallest radius of curvature is below
+            :data:`HULL_MARGIN`.
     """
 
     N_JOINTS = 4
@@ -290,9 +292,15 @@ class GraspScene:
             )
         if task.link_radius <= 0.0:
             raise ValueError("the PyBullet scene needs task.link_radius > 0 (capsule links)")
+        a, b = task.semi_axes
+        if HULL_MARGIN >= min(a, b) ** 2 / max(a, b):
+            raise ValueError(
+                f"task.semi_axes = {task.semi_axes!r} is too elongated for the PyBullet scene: "
+                f"its smallest radius of curvature min(a, b)^2 / max(a, b) must exceed the "
+                f"hull margin {HULL_MARGIN} m"
+            )
         self.task = task
         self.render = bool(render)
-        a, b = task.semi_axes
         self.mesh_vertex_count = ellipse_vertex_count(a, b)
         self._colors = [_LINK_RGBA] * 4
         self._tau = np.zeros(4)
