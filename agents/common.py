@@ -27,6 +27,7 @@ import json
 import math
 import platform
 import re
+import signal
 import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -344,7 +345,7 @@ def split_config(spec: AlgoSpec, config: dict) -> tuple[RunSettings, dict]:
 
 
 # ---------------------------------------------------------------------------- environments
-def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
+def make_env(env_id: str, *, ignore_sigint: bool = False, **env_kwargs: Any) -> gym.Env:
     """One environment; the entry point of every (worker) environment.
 
     Pins torch to one thread, which matters in ``SubprocVecEnv`` workers (they import torch
@@ -352,8 +353,14 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
 
     Args:
         env_id: A registered id (the ``wag_gym:`` prefix is added).
+        ignore_sigint: Ignore SIGINT in this process from now on. :func:`make_train_env` sets it
+            in ``SubprocVecEnv`` workers: a Ctrl-C in the terminal reaches the whole process
+            group, and only the learner should handle it (it saves the run and closes the
+            workers, which would otherwise die mid-step with a chain of tracebacks).
         **env_kwargs: Keyword arguments of the environment (``physics``, ``task_pool``, ...).
     """
+    if ignore_sigint:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     torch.set_num_threads(1)
     env_kwargs.setdefault("render_mode", None)  # make_vec_env would ask for rgb_array
     return gym.make(gym_id(env_id), **env_kwargs)
@@ -372,7 +379,7 @@ def make_train_env(
     Args:
         env_id: The environment id.
         n_envs: Number of environments (``SubprocVecEnv`` with spawn for ``vec_env: subproc``
-            and more than one environment, else ``DummyVecEnv``).
+            and more than one environment, its workers ignoring SIGINT; else ``DummyVecEnv``).
         seed: Seeds environment ``i`` (and its action space) with ``seed + i``.
         settings: The run settings (``env_kwargs``, ``vec_env``, ``normalize``).
         gamma: The discount of ``VecNormalize``'s reward statistics.
@@ -383,7 +390,7 @@ def make_train_env(
         make_env,
         n_envs=n_envs,
         seed=seed,
-        env_kwargs={"env_id": env_id, **settings.env_kwargs},
+        env_kwargs={"env_id": env_id, **settings.env_kwargs, "ignore_sigint": subproc},
         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv,
         vec_env_kwargs={"start_method": "spawn"} if subproc else None,
     )
