@@ -15,8 +15,11 @@ from __future__ import annotations
 import copy
 import dataclasses
 import inspect
+import math
 import re
-from collections.abc import Sequence
+import types
+import typing
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,6 +39,7 @@ __all__ = [
     "resolve_config",
     "split_config",
     "run_settings",
+    "check_hyperparameters",
 ]
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
@@ -235,3 +239,169 @@ def split_config(spec: AlgoSpec, config: dict) -> tuple[RunSettings, dict]:
             "elu": torch.nn.ELU,
         }[act]
     return settings, hyper
+
+
+# ---------------------------------------------------------------------------- hyperparameters
+#: Hyperparameters that must be integers >= 1.
+POSITIVE_INTS = (
+    "n_steps",
+    "batch_size",
+    "n_epochs",
+    "buffer_size",
+    "target_update_interval",
+    "stats_window_size",
+    "train_freq",
+)
+#: Hyperparameters that must be integers >= 0.
+NON_NEGATIVE_INTS = ("learning_starts",)
+#: Hyperparameters that must be numbers > 0.
+POSITIVE_NUMBERS = (
+    "learning_rate",
+    "clip_range",
+    "clip_range_vf",
+    "max_grad_norm",
+    "rms_prop_eps",
+    "target_kl",
+)
+#: Hyperparameters that must be numbers in [0, 1].
+UNIT_INTERVAL = (
+    "gamma",
+    "gae_lambda",
+    "exploration_fraction",
+    "exploration_initial_eps",
+    "exploration_final_eps",
+)
+#: Hyperparameters that must be numbers >= 0.
+NON_NEGATIVE_NUMBERS = ("ent_coef", "vf_coef")
+
+
+def _describe(annotation: Any) -> str:
+    """What a constructor annotation asks for, in words."""
+    if annotation is bool:
+        return "true or false"
+    if annotation is int:
+        return "an integer"
+    if annotation is float:
+        return "a finite number"
+    if annotation is str:
+        return "a string"
+    if annotation is type(None):
+        return "null"
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        words = [_describe(a) for a in typing.get_args(annotation)]
+        return " or ".join(dict.fromkeys(w for w in words if w))
+    if origin is dict:
+        return "a mapping"
+    if origin is tuple:
+        return "a list [" + ", ".join(_describe(a) for a in typing.get_args(annotation)) + "]"
+    if origin is Callable or annotation is typing.Any:
+        return ""  # a schedule cannot come from YAML; Any needs no words
+    return getattr(annotation, "__name__", str(annotation))
+
+
+def _fits(value: Any, annotation: Any) -> bool:
+    """Whether a YAML value fits a constructor annotation (ints count as floats, bools do not)."""
+    if annotation is typing.Any or annotation is inspect.Parameter.empty:
+        return True
+    if annotation is bool:
+        return isinstance(value, bool)
+    if annotation is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if annotation is float:
+        return (
+            isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        )
+    if annotation is type(None):
+        return value is None
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        return any(_fits(value, a) for a in typing.get_args(annotation))
+    if origin is dict:
+        return isinstance(value, dict)
+    if origin is tuple:
+        args = typing.get_args(annotation)
+        return (
+            isinstance(value, (list, tuple))
+            and len(value) == len(args)
+            and all(_fits(v, a) for v, a in zip(value, args))
+        )
+    if origin is Callable:
+        return callable(value)
+    if isinstance(annotation, type):
+        return isinstance(value, annotation)
+    return True  # an annotation this check does not understand: the constructor decides
+
+
+def check_hyperparameters(spec: AlgoSpec, hyper: dict, n_envs: int = 1) -> dict:
+    """Check the constructor arguments of a resolved config: types, then ranges.
+
+    Types come from the annotations of ``spec.cls.__init__`` (``learning_rate: float |
+    Schedule`` takes a number, ``n_steps: int`` an integer, ...); the ranges from
+    :data:`POSITIVE_INTS`, :data:`NON_NEGATIVE_INTS`, :data:`POSITIVE_NUMBERS`,
+    :data:`UNIT_INTERVAL` and :data:`NON_NEGATIVE_NUMBERS`, plus ``gradient_steps`` (>= 1, or
+    -1: as many as steps collected), ``sde_sample_freq`` (>= -1) and ``tau`` (in (0, 1]).
+    With ``normalize_advantage`` a (mini)batch needs two samples or more (PPO's ``batch_size``,
+    A2C's ``n_steps x n_envs``).
+
+    Args:
+        spec: The algorithm.
+        hyper: Its constructor arguments (from :func:`split_config`).
+        n_envs: The number of training environments.
+
+    Returns:
+        ``hyper``, with a YAML list for a tuple argument (``train_freq: [4, step]``) as a tuple.
+
+    Raises:
+        UsageError: naming the first bad key, its value and what was expected.
+    """
+    params = inspect.signature(spec.cls.__init__).parameters
+    for key, value in hyper.items():
+        annotation = params[key].annotation
+        if not _fits(value, annotation):
+            raise UsageError(
+                f"hyperparameter {key} must be {_describe(annotation)} for "
+                f"{spec.cls.__name__}, got {value!r}"
+            )
+        if typing.get_origin(annotation) is not None and isinstance(value, list):
+            if any(typing.get_origin(a) is tuple for a in typing.get_args(annotation)):
+                hyper[key] = value = tuple(value)
+        number = value[0] if isinstance(value, tuple) else value
+        if isinstance(number, bool) or not isinstance(number, (int, float)):
+            continue  # e.g. ent_coef: auto, policy_kwargs: {...}
+        wanted = None
+        if key in POSITIVE_INTS and not number >= 1:
+            wanted = "an integer >= 1"
+        elif key in NON_NEGATIVE_INTS and not number >= 0:
+            wanted = "an integer >= 0"
+        elif key in POSITIVE_NUMBERS and not number > 0:
+            wanted = "a number > 0"
+        elif key in UNIT_INTERVAL and not 0 <= number <= 1:
+            wanted = "a number in [0, 1]"
+        elif key in NON_NEGATIVE_NUMBERS and not number >= 0:
+            wanted = "a number >= 0"
+        elif key == "gradient_steps" and not (number >= 1 or number == -1):
+            wanted = "an integer >= 1, or -1"
+        elif key == "sde_sample_freq" and not number >= -1:
+            wanted = "an integer >= -1"
+        elif key == "tau" and not 0 < number <= 1:
+            wanted = "a number in (0, 1]"
+        if wanted:
+            raise UsageError(f"hyperparameter {key} must be {wanted}, got {value!r}")
+    # advantage normalisation divides by the std of a minibatch: one sample gives NaN
+    normalize = hyper.get("normalize_advantage", params.get("normalize_advantage"))
+    normalize = normalize.default if isinstance(normalize, inspect.Parameter) else normalize
+    if normalize is True:
+        if "n_epochs" in params:  # PPO, MaskablePPO: minibatches of batch_size
+            size, what = hyper.get("batch_size", params["batch_size"].default), "batch_size"
+        else:  # A2C: one batch of n_steps x n_envs
+            size, what = (
+                hyper.get("n_steps", params["n_steps"].default) * n_envs,
+                "n_steps x n_envs",
+            )
+        if size is not None and size < 2:
+            raise UsageError(
+                f"hyperparameter {what} = {size} must be >= 2 with normalize_advantage: true "
+                f"(the advantages of one sample have no std)"
+            )
+    return hyper

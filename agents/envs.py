@@ -8,7 +8,9 @@ Every environment of a run, the learner's and each ``SubprocVecEnv`` worker's, i
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -34,6 +36,7 @@ __all__ = [
     "eval_task_seeds",
     "evaluate_model",
     "eval_summary",
+    "close_quietly",
 ]
 
 
@@ -42,7 +45,7 @@ def gym_id(env_id: str) -> str:
     return f"wag_gym:{canonical_id(env_id)}"
 
 
-def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
+def make_env(env_id: str, *, ignore_sigint: bool = False, **env_kwargs: Any) -> gym.Env:
     """One environment; the entry point of every (worker) environment.
 
     Pins torch to one thread, which matters in ``SubprocVecEnv`` workers (they import torch
@@ -50,8 +53,14 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
 
     Args:
         env_id: A registered id (the ``wag_gym:`` prefix is added).
+        ignore_sigint: Ignore SIGINT in this process from now on. :func:`make_train_env` sets it
+            in ``SubprocVecEnv`` workers: a Ctrl-C in the terminal reaches the whole process
+            group, and only the learner should handle it (it saves the run and closes the
+            workers, which would otherwise die mid-step with a chain of tracebacks).
         **env_kwargs: Keyword arguments of the environment (``physics``, ``task_pool``, ...).
     """
+    if ignore_sigint:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     torch.set_num_threads(1)
     env_kwargs.setdefault("render_mode", None)  # make_vec_env would ask for rgb_array
     return gym.make(gym_id(env_id), **env_kwargs)
@@ -70,7 +79,7 @@ def make_train_env(
     Args:
         env_id: The environment id.
         n_envs: Number of environments (``SubprocVecEnv`` with spawn for ``vec_env: subproc``
-            and more than one environment, else ``DummyVecEnv``).
+            and more than one environment, its workers ignoring SIGINT; else ``DummyVecEnv``).
         seed: Seeds environment ``i`` (and its action space) with ``seed + i``.
         settings: The run settings (``env_kwargs``, ``vec_env``, ``normalize``).
         gamma: The discount of ``VecNormalize``'s reward statistics.
@@ -81,7 +90,7 @@ def make_train_env(
         make_env,
         n_envs=n_envs,
         seed=seed,
-        env_kwargs={"env_id": env_id, **settings.env_kwargs},
+        env_kwargs={"env_id": env_id, **settings.env_kwargs, "ignore_sigint": subproc},
         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv,
         vec_env_kwargs={"start_method": "spawn"} if subproc else None,
     )
@@ -151,3 +160,31 @@ def eval_summary(records: Sequence[EpisodeRecord], reward_scale: float) -> dict[
         "success_rate": float(summary["success_rate"]),
         "mean_reward": float(-reward_scale * np.mean([r.episode_cost for r in records])),
     }
+
+
+def close_quietly(*envs) -> None:
+    """Close environments without raising; ``SubprocVecEnv`` workers that hang are terminated.
+
+    After an interrupt a ``SubprocVecEnv`` may have results pending in its pipes, on which its
+    own ``close`` would block; the workers are sent ``close`` directly instead (they read it
+    after their last result), joined, and terminated if they do not exit.
+    """
+    for env in envs:
+        if env is None:
+            continue
+        base = getattr(env, "unwrapped", env)
+        if isinstance(base, SubprocVecEnv) and not base.closed:
+            for remote in base.remotes:
+                with contextlib.suppress(OSError, EOFError):
+                    remote.send(("close", None))
+            for process in base.processes:
+                process.join(timeout=10)
+                if process.is_alive():
+                    process.terminate()
+                    process.join(timeout=5)
+            for remote in base.remotes:
+                remote.close()
+            base.closed = True
+        else:
+            with contextlib.suppress(Exception):
+                env.close()
