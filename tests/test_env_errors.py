@@ -83,7 +83,7 @@ def test_a_failed_reset_keeps_the_episode_in_progress():
     env.reset(seed=0)
     env.step((mode_index("-R-R"), np.array([0.3], dtype=np.float32)))
     before = (env.t, env.task, env.theta.copy(), env.decisions, len(env.segments))
-    bad = DEFAULT_TASK.replace(q_start=(0.0, 0.9, 0.0))  # no initial grasp reaches it
+    bad = DEFAULT_TASK.replace(q_start=(0.0, 0.8, 0.0))  # no initial grasp reaches it
     for options in ({"task": bad}, {"task": "paper"}, {"task_seed": -1}, {"colour": 1}):
         with pytest.raises(ValueError):
             env.reset(options=options)
@@ -109,3 +109,12 @@ def test_the_native_id_takes_the_fraction_at_any_float_precision():
         with pytest.raises(ValueError, match="invalid action"):
             env.step(bad)
     env.close()
+
+
+def test_a_segment_longer_than_any_task_is_refused_before_it_allocates():
+    from wag_gym.mechanics.inverse import solve_segment
+    from wag_gym.task import MAX_STEPS
+
+    theta = wag_gym.initial_grasp(DEFAULT_TASK).theta
+    with pytest.raises(ValueError, match=f"at most {MAX_STEPS}"):
+        solve_segment(DEFAULT_TASK, "-R-R", 0.0, 1e6, theta)

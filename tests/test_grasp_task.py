@@ -19,7 +19,7 @@ from wag_gym.plan import main as plan_main
 def test_default_task_is_the_papers(task):
     assert task.link_length == 0.30 and task.link_mass == 0.5 and task.link_inertia == 1.67e-3
     assert task.semi_axes == (0.185, 0.15) and task.object_mass == 3.0 and task.mu == 0.2
-    # the object's inertia is m (a^2 + b^2) / 4 (modeling notes)
+    # the object's inertia is m (a^2 + b^2) / 4 (docs/modeling.md, section 2)
     assert task.object_inertia == pytest.approx(3.0 * (0.185**2 + 0.15**2) / 4, rel=2e-3)
     assert task.q_start == pytest.approx((0.0, 0.30, np.radians(20)))
     assert task.q_goal == (0.0, 0.15, 0.0) and task.t_goal == 2.0

@@ -1,7 +1,7 @@
 """The initial grasp: joint angles at t = 0 with the second links touching the object.
 
-The paper does not give the initial joint angles, so they are derived (modeling notes) by a
-reproducible procedure, which randomized tasks reuse:
+The paper does not give the initial joint angles, so they are derived (docs/modeling.md,
+section 3) by a reproducible procedure, which randomized tasks reuse:
 
 1. **Contact points.** For each finger, points on the ellipse at ``n_points`` equally spaced
    parameter angles ``psi`` (body point ``(a cos psi, b sin psi)``) whose inward normal has a
@@ -24,7 +24,7 @@ reproducible procedure, which randomized tasks reuse:
    plan ``-R-R`` over ``[0, t_goal]`` stays feasible to the goal is chosen; if none does, the one
    whose all-rolling plan gets furthest (ties: less torque). This keeps the default task
    solvable by rolling alone and leaves the choice of switches to the planners; the least-torque
-   grasp would let a first link hit the object at t = 1.25 s (see ``tests/test_grasp.py``).
+   grasp would let a first link hit the object at t = 1.25 s (see ``tests/test_grasp_task.py``).
 """
 
 from __future__ import annotations

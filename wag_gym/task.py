@@ -18,7 +18,7 @@ Frames and conventions (documented once, used everywhere)
   link 2), the order of the canonical mode string (see :mod:`wag_gym.modes`).
 * **Gravity** is a vector in the hand frame. The default ``(0, +9.81)`` pulls the object away
   from the palm: the palm is on top and the fingers reach down around the object, and the task
-  "lifts the object up toward the palm" (modeling notes).
+  "lifts the object up toward the palm" (docs/modeling.md, section 2).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TaskParams", "DEFAULT_TASK", "packed_index", "ADMISSIBLE", "MAX_STEPS", "MAX_GRAVITY"]
+__all__ = ["TaskParams", "DEFAULT_TASK", "ADMISSIBLE", "MAX_STEPS", "MAX_GRAVITY"]
 
 
 def _finite(name: str, value: float) -> float:
@@ -111,10 +111,10 @@ class TaskParams:
         link_length: Length of every finger link [m]. Paper: 0.30 m. Admissible: [0.01, 2] m.
         link_mass: Mass of every finger link [kg]. Paper: 0.5 kg. Admissible: (0, 100] kg.
         link_inertia: Inertia of every link about its centre of mass [kg m^2]. Paper: 1.67e-3
-            (this is m l^2 / 12 for l = 0.20 m, not 0.30 m; taken as given, see modeling notes).
+            (this is m l^2 / 12 for l = 0.20 m, not 0.30 m; taken as given, docs/modeling.md).
             Admissible: (0, 100] kg m^2.
         link_com: Distance from a link's proximal joint to its centre of mass [m]. Paper: not
-            given; mid-link (0.15 m) per the modeling notes. Admissible: [0, link_length].
+            given; mid-link (0.15 m) per docs/modeling.md. Admissible: [0, link_length].
         link_radius: Capsule radius of every link [m]. Paper: zero (lines); 10 mm here because a
             real finger has thickness and PyBullet needs it (mechanics issue). Admissible:
             [0, 0.05] m (the PyBullet scene needs > 0).
@@ -124,11 +124,11 @@ class TaskParams:
             0.37 m and 0.30 m. Admissible: each in [0.01, 1] m.
         object_mass: Object mass [kg]. Paper: 3.00 kg. Admissible: (0, 100] kg.
         object_inertia: Object inertia about its centre [kg m^2]. Paper: 4.25e-2, which equals
-            ``m (a^2 + b^2) / 4`` (modeling notes). Admissible: (0, 100] kg m^2.
+            ``m (a^2 + b^2) / 4`` (docs/modeling.md). Admissible: (0, 100] kg m^2.
         mu: Coulomb friction coefficient at every contact. Paper: 0.2. Admissible: [0, 2] (0:
             frictionless, which admits no initial grasp; the same range would hold per link).
         gravity: Gravity acceleration in the hand frame ``(g_x, g_z)`` [m/s^2]. Default
-            ``(0, 9.81)``: away from the palm (modeling notes). Admissible: norm at most
+            ``(0, 9.81)``: away from the palm (docs/modeling.md). Admissible: norm at most
             :data:`MAX_GRAVITY` (100 m/s^2, about 10 g), any direction.
         q_start: Initial object pose ``(x, z, phi)`` [m, m, rad]. Paper: (0, 0.30 m, 20 deg).
             Admissible: ``phi`` in [-pi, pi]; the centre on the fingers' side of the palm
@@ -250,7 +250,7 @@ class TaskParams:
         return dataclasses.replace(self, **changes)
 
     def packed(self) -> np.ndarray:
-        """The parameters as one float64 vector for the compiled kernels (see ``packed_index``)."""
+        """The parameters as one float64 vector for the compiled kernels (the ``P_*`` offsets)."""
         p = np.zeros(_N_PACKED)
         p[P_LEN : P_LEN + 4] = self.link_length
         p[P_MASS : P_MASS + 4] = self.link_mass
@@ -273,11 +273,6 @@ P_LEN, P_MASS, P_INERTIA, P_COM = 0, 4, 8, 12
 P_BASE_X, P_BASE_Z = 16, 18
 P_A, P_B, P_MO, P_IO, P_MU, P_R, P_GX, P_GZ = 20, 21, 22, 23, 24, 25, 26, 27
 _N_PACKED = 28
-
-
-def packed_index() -> dict[str, int]:
-    """Names and offsets of the packed parameter vector (for debugging and tests)."""
-    return {k: v for k, v in globals().items() if k.startswith("P_")}
 
 
 DEFAULT_TASK = TaskParams()

@@ -1,11 +1,11 @@
 """Object trajectories: the nominal straight line and the rest-to-rest segments (eq. 29-30).
 
 The nominal trajectory ``q~(t)`` is the straight line from ``q_start`` to ``q_goal`` over
-``[0, t_goal]`` (modeling notes). A segment on ``[t_j, t_j+1]`` starts and ends on it (eq. 29)
-and at rest (eq. 30). Its shape is the quintic ``sigma(u) = 10 u^3 - 15 u^4 + 6 u^5`` of the
-normalised time ``u = (t - t_j) / (t_j+1 - t_j)``, the lowest-order polynomial with zero velocity
-*and* zero acceleration at both ends, so that the object is at rest with no jump in the joint
-torques at a switch:
+``[0, t_goal]`` (docs/modeling.md, section 6). A segment on ``[t_j, t_j+1]`` starts and ends on
+it (eq. 29) and at rest (eq. 30). Its shape is the quintic ``sigma(u) = 10 u^3 - 15 u^4 + 6 u^5``
+of the normalised time ``u = (t - t_j) / (t_j+1 - t_j)``, the lowest-order polynomial with zero
+velocity *and* zero acceleration at both ends, so that the object is at rest with no jump in the
+joint torques at a switch:
 
     q(t) = q~(t_j) + (q~(t_j+1) - q~(t_j)) sigma(u).
 """

@@ -49,7 +49,7 @@ from wag_gym.mechanics.kernel import (
 )
 from wag_gym.mechanics.reference import segment_reference
 from wag_gym.modes import ContactMode
-from wag_gym.task import TaskParams
+from wag_gym.task import MAX_STEPS, TaskParams
 from wag_gym.trajectory import nominal_pose
 
 __all__ = [
@@ -325,6 +325,11 @@ def solve_segment(
         3,
     )
     n_steps = max(2, int(round((t_end - t_start) / task.dt)))
+    if n_steps > MAX_STEPS:
+        raise ValueError(
+            f"segment [{t_start}, {t_end}] s has {n_steps} steps of dt={task.dt} s; at most "
+            f"{MAX_STEPS} are solved (a task admits no longer segment)"
+        )
     args = (
         task.packed(),
         mode.codes,

@@ -1,8 +1,8 @@
 """Small dense linear algebra for the compiled inner loop (matrices of size <= 7).
 
-numpy's per-call overhead dominates on 4x4 arrays (modeling notes), so the inner loop uses these
-scalar kernels instead; the reference path of :mod:`wag_gym.mechanics.inverse` uses numpy and
-qpsolvers, and the tests check that both agree.
+numpy's per-call overhead dominates on 4x4 arrays (docs/modeling.md, section 5), so the inner
+loop uses these scalar kernels instead; the reference path of :mod:`wag_gym.mechanics.inverse`
+uses numpy and qpsolvers, and the tests check that both agree.
 """
 
 from __future__ import annotations
