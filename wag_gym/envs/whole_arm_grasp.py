@@ -29,6 +29,14 @@ __all__ = ["WholeArmGraspEnv", "Segment"]
 
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random")
+#: Why ``step`` refuses, by the env's status (``"running"``: it steps).
+_NOT_RUNNING = {
+    "new": "step() called before reset(); call reset() first",
+    "terminated": "step() called after the episode terminated; call reset() first",
+    "closed": "step() called after close(); call reset() first",
+    "unpickled": "this PyBullet env was unpickled mid-episode and its PyBullet world is not "
+    "pickled; call reset() first",
+}
 
 
 @functools.cache
@@ -268,7 +276,7 @@ class WholeArmGraspEnv(gym.Env):
         self._base_task = base
         self.task, self.grasp = base, initial_grasp(base)
         self._reset_state()
-        self._blocked = "step() called before reset(); call reset() first"
+        self._status = "new"
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -290,7 +298,7 @@ class WholeArmGraspEnv(gym.Env):
         self._reset_state()
         self._physics.reset(self.task, self.theta, self.mode)
         self._update_contact_positions()
-        self._blocked = None
+        self._status = "running"
         if self.render_mode == "human":
             self.render()
         return self._observation(), self._info()
@@ -303,8 +311,8 @@ class WholeArmGraspEnv(gym.Env):
                 an unpickled PyBullet copy), with the reason.
             ValueError: when the action is not in the action space.
         """
-        if self._blocked:
-            raise RuntimeError(self._blocked)
+        if self._status != "running":
+            raise RuntimeError(_NOT_RUNNING[self._status])
         index, frac = self.decode(action)
         mode = decode_mode(index, self.mode.contacts)
         t_next = self._next_time(frac)
@@ -328,7 +336,7 @@ class WholeArmGraspEnv(gym.Env):
         self.episode_cost += cost + penalty
         terminated = bool(failure) or self.t >= self.task.t_goal
         if terminated:
-            self._blocked = "step() called after the episode terminated; call reset() first"
+            self._status = "terminated"
         info.update(
             cost=cost,
             penalty=penalty,
@@ -377,7 +385,7 @@ class WholeArmGraspEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; pass render_mode to make()")
             return None
-        if self._closed_or_new():
+        if self._status in ("new", "closed"):
             raise RuntimeError("render() needs a reset() first (before it, or after close())")
         scene = self._physics.scene_at(self.q_measured, self.theta_measured)
         frame = render_frame(scene, self.mode, self.render_size)
@@ -390,16 +398,13 @@ class WholeArmGraspEnv(gym.Env):
         """Release PyBullet and any window; ``reset`` may start the env again."""
         self._physics.close()
         self._window.close()
-        self._blocked = "step() called after close(); call reset() first"
+        self._status = "closed"
 
     # ------------------------------------------------------------------ pickling
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        if self.physics == "pybullet" and not self._blocked:
-            self._blocked = (
-                "this PyBullet env was unpickled mid-episode and its PyBullet world is not "
-                "pickled; call reset() first"
-            )
+        if self.physics == "pybullet" and self._status == "running":
+            self._status = "unpickled"
 
     # ------------------------------------------------------------------ planning interface
     @property
@@ -577,9 +582,6 @@ class WholeArmGraspEnv(gym.Env):
         self.contact_positions = np.zeros(4)
         self.episode_cost = 0.0
         self.segments: list[Segment] = []
-
-    def _closed_or_new(self) -> bool:
-        return bool(self._blocked) and "terminated" not in self._blocked
 
     def _check_args(self) -> dict:
         """Arguments of the feasibility checks at the current switching time (object at rest)."""
