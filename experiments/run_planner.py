@@ -15,11 +15,10 @@ family. Bad arguments print a one-line error and exit with status 2.
 
 from __future__ import annotations
 
-import argparse
 import re
 import sys
 
-from wag_gym.cli import ArgumentParser, report, writable_dir
+from wag_gym.cli import ArgumentParser, integer_at_least, report, writable_dir
 
 __all__ = ["parse_task", "main"]
 
@@ -38,19 +37,6 @@ def parse_task(spec: str) -> int | None:
     return int(m.group(1))
 
 
-def _positive(name: str, minimum: int):
-    def conv(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{name} must be >= {minimum}, got {value}")
-        return value
-
-    return conv
-
-
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the exit status (2 for bad arguments)."""
     parser = ArgumentParser(
@@ -60,12 +46,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument(
         "--it-max",
-        type=_positive("--it-max", 1),
+        type=integer_at_least(1),
         default=2,
         help="generations of subgoals (the paper's it_max; default 2)",
     )
     parser.add_argument(
-        "--seed", type=_positive("--seed", 0), default=0, help="the planner's seed (default 0)"
+        "--seed", type=integer_at_least(0), default=0, help="the planner's seed (default 0)"
     )
     parser.add_argument(
         "--task",

@@ -38,6 +38,7 @@ import numpy as np
 from gymnasium import spaces
 
 import wag_gym  # noqa: F401  (registers the ids)
+from wag_gym.cli import integer_at_least
 from wag_gym.envs import ENV_IDS
 
 _PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
@@ -184,19 +185,6 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _count(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {value}")
-        return value
-
-    return parse
-
-
 def _fraction(text: str) -> float:
     try:
         value = float(text)
@@ -220,12 +208,20 @@ def _positive(text: str) -> float:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the phases (see the module docstring); returns the exit status."""
     parser = _Parser(prog="python experiments/stress.py", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--resets", type=_count(0), default=2000, help="PyBullet resets")
-    parser.add_argument("--cycles", type=_count(0), default=200, help="make/reset/step/close")
-    parser.add_argument("--steps", type=_count(0), default=20_000, help="model-physics steps")
-    parser.add_argument("--every", type=_count(1), default=100, help="iterations per sample")
+    parser.add_argument("--resets", type=integer_at_least(0), default=2000, help="PyBullet resets")
+    parser.add_argument(
+        "--cycles", type=integer_at_least(0), default=200, help="make/reset/step/close"
+    )
+    parser.add_argument(
+        "--steps", type=integer_at_least(0), default=20_000, help="model-physics steps"
+    )
+    parser.add_argument(
+        "--every", type=integer_at_least(1), default=100, help="iterations per sample"
+    )
     parser.add_argument("--warmup", type=_fraction, default=0.25, help="fraction left out")
-    parser.add_argument("--task-pool", type=_count(0), default=64, help="random ids' pool")
+    parser.add_argument(
+        "--task-pool", type=integer_at_least(0), default=64, help="random ids' pool"
+    )
     parser.add_argument("--target-mb", type=_positive, default=2.0, help="MB per 1,000 resets")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)

@@ -300,8 +300,8 @@ def test_figures_are_written(task, grasp, tmp_path, model_env):
 @pytest.mark.parametrize(
     ("argv", "match"),
     [
-        (["--it-max", "0"], "--it-max must be >= 1"),
-        (["--seed", "x"], "--seed must be an integer"),
+        (["--it-max", "0"], "--it-max: expected an integer >= 1"),
+        (["--seed", "x"], "--seed: expected an integer"),
         (["--task", "random:-1"], "random:-1"),
         (["--task", "elsewhere"], "elsewhere"),
         (["--frobnicate"], "--frobnicate"),

@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-__all__ = ["UsageError", "ArgumentParser", "report", "writable_dir"]
+__all__ = ["UsageError", "ArgumentParser", "report", "writable_dir", "integer_at_least"]
 
 
 class UsageError(ValueError):
@@ -49,3 +49,18 @@ def writable_dir(path: str | Path, option: str = "--out") -> Path:
         reason = exc.strerror or exc
         raise UsageError(f"{option} {str(path)!r}: not a writable directory ({reason})") from None
     return path
+
+
+def integer_at_least(minimum: int):
+    """An argparse ``type``: an integer >= ``minimum`` (argparse names the option)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {value}")
+        return value
+
+    return parse
