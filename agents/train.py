@@ -163,10 +163,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """The command line (see the module docstring), checked; creates ``--out``."""
-    from agents.envs import eval_task_seeds
-
     parser = build_parser()
     args = parser.parse_args(argv)
+    from agents.envs import eval_task_seeds  # (torch: after --help has answered)
+
     try:
         if args.timesteps < 1 or args.n_envs < 1:
             raise UsageError("--timesteps and --n-envs must be >= 1")

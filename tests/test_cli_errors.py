@@ -32,6 +32,10 @@ def bad_files(tmp_path_factory):
     (d / "policies.yaml").write_text("policies: [{kind: teleport}]\n")
     (d / "not_a_run").mkdir()
     (d / "not_a_zip.zip").write_text("not a zip")
+    run = d / "run_without_env_id"  # a run directory whose config.yaml lacks env_id
+    run.mkdir()
+    (run / "model.zip").write_text("")
+    (run / "config.yaml").write_text("algo: ppo\nseed: 0\n")
     return d
 
 
@@ -68,6 +72,7 @@ CASES = {
             [],
             ["--policy", "teleport"],
             ["--policy", "{d}/not_a_run"],
+            ["--policy", "{d}/run_without_env_id"],
             ["--policy", "fixed", "--episodes", "0"],
             ["--policy", "fixed", "--seeds", "-1"],
             ["--policy", "fixed", "--seeds", "x"],

@@ -27,7 +27,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from wag_gym.envs.encodings import decode_box, decode_discrete, native_action_of
 from wag_gym.evaluation.config import UsageError
 from wag_gym.modes import N_MODES
 
@@ -211,6 +210,8 @@ class SB3Policy:
             action = self._masked_mode(obs, kwargs["action_masks"])
         else:
             action, _ = self.model.predict(obs, **kwargs)
+        from wag_gym.envs.encodings import decode_box, decode_discrete, native_action_of
+
         if self.encoding == "discrete":
             return native_action_of(*decode_discrete(action, self.bins))
         if self.encoding == "box":
