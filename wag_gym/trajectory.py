@@ -8,6 +8,18 @@ normalised time ``u = (t - t_j) / (t_j+1 - t_j)``, the lowest-order polynomial w
 torques at a switch:
 
     q(t) = q~(t_j) + (q~(t_j+1) - q~(t_j)) sigma(u).
+
+Switching on the move (beyond eq. 30, modeling notes section 6): a segment may instead start and
+end with given object velocities ``v_a``, ``v_b`` (and zero acceleration), the quintic Hermite
+
+    q(t) = q_a + (q_b - q_a) sigma(u) + T (v_a h_a(u) + v_b h_b(u)),
+    h_a(u) = u - 6 u^3 + 8 u^4 - 3 u^5,    h_b(u) = -4 u^3 + 7 u^4 - 3 u^5,
+
+with ``T = t_j+1 - t_j``; ``h_a`` has unit slope at ``u = 0`` and ``h_b`` at ``u = 1``, both
+with zero value, zero slope at the other end and zero curvature at both ends. With
+``v_a = v_b = 0`` it is the rest-to-rest quintic, evaluated by the same arithmetic
+(:func:`segment_state`). :func:`switch_velocities` gives the usual choice: the nominal straight
+line's velocity at interior switches, zero at ``t = 0`` and ``t_goal``.
 """
 
 from __future__ import annotations
@@ -15,7 +27,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["nominal_pose", "segment_state"]
+__all__ = [
+    "nominal_pose",
+    "nominal_velocity",
+    "segment_state",
+    "segment_state_bc",
+    "switch_velocities",
+]
 
 
 def nominal_pose(q_start, q_goal, t_goal: float, t: float) -> np.ndarray:
@@ -23,6 +41,27 @@ def nominal_pose(q_start, q_goal, t_goal: float, t: float) -> np.ndarray:
     u = min(max(t / t_goal, 0.0), 1.0)
     q_start = np.asarray(q_start, dtype=float)
     return q_start + (np.asarray(q_goal, dtype=float) - q_start) * u
+
+
+def nominal_velocity(q_start, q_goal, t_goal: float) -> np.ndarray:
+    """Velocity of the nominal straight line, ``(q_goal - q_start) / t_goal``."""
+    return (np.asarray(q_goal, dtype=float) - np.asarray(q_start, dtype=float)) / t_goal
+
+
+def switch_velocities(q_start, q_goal, t_goal: float, t_a: float, t_b: float):
+    """Boundary velocities of a segment ``[t_a, t_b]`` that switches on the move.
+
+    The nominal line's velocity at an interior switch, zero at ``t = 0`` and at ``t_goal``
+    (the task starts and ends at rest).
+
+    Returns:
+        ``(v_a, v_b)``, each of shape (3,).
+    """
+    v = nominal_velocity(q_start, q_goal, t_goal)
+    eps = 1e-12 * max(1.0, t_goal)
+    v_a = np.zeros(3) if t_a <= eps else v
+    v_b = np.zeros(3) if t_b >= t_goal - eps else v.copy()
+    return v_a, v_b
 
 
 @njit(cache=True, error_model="numpy")
@@ -54,4 +93,45 @@ def segment_state(q_a, q_b, t_a, t_b, t):
         q[i] = q_a[i] + dq * s
         qd[i] = dq * sd
         qdd[i] = dq * sdd
+    return q, qd, qdd
+
+
+@njit(cache=True, error_model="numpy")
+def segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t):
+    """Pose, velocity and acceleration on the segment with end velocities ``v_a``, ``v_b``.
+
+    The quintic Hermite of the module docstring (zero acceleration at both ends); with
+    ``v_a = v_b = 0`` exactly :func:`segment_state` (same arithmetic, bit for bit).
+
+    Args:
+        q_a, q_b: Poses at ``t_a`` and ``t_b``.
+        v_a, v_b: Object velocities at ``t_a`` and ``t_b``.
+        t_a, t_b: Segment start and end (``t_b > t_a``).
+        t: Query time; clipped to ``[t_a, t_b]``.
+
+    Returns:
+        ``(q, q_dot, q_ddot)``, each of shape (3,).
+    """
+    rest = True
+    for i in range(3):
+        if v_a[i] != 0.0 or v_b[i] != 0.0:
+            rest = False
+    if rest:
+        return segment_state(q_a, q_b, t_a, t_b, t)
+    q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
+    T = t_b - t_a
+    u = min(max((t - t_a) / T, 0.0), 1.0)
+    u2 = u * u
+    u3 = u2 * u
+    u4 = u3 * u
+    ha = u - 6.0 * u3 + 8.0 * u4 - 3.0 * u4 * u
+    hb = -4.0 * u3 + 7.0 * u4 - 3.0 * u4 * u
+    hda = 1.0 - 18.0 * u2 + 32.0 * u3 - 15.0 * u4
+    hdb = -12.0 * u2 + 28.0 * u3 - 15.0 * u4
+    hdda = -36.0 * u + 96.0 * u2 - 60.0 * u3
+    hddb = -24.0 * u + 84.0 * u2 - 60.0 * u3
+    for i in range(3):
+        q[i] += T * (v_a[i] * ha + v_b[i] * hb)
+        qd[i] += v_a[i] * hda + v_b[i] * hdb
+        qdd[i] += (v_a[i] * hdda + v_b[i] * hddb) / T
     return q, qd, qdd

@@ -54,6 +54,7 @@ __all__ = [
     "CF_VT",
     "CF_BN",
     "CF_BT",
+    "CF_SD",
 ]
 
 # Fields of a contact record (one row of a (4, N_FIELDS) array, one row per link).
@@ -70,7 +71,8 @@ CF_JN = 16  # 4 entries: row of J_N
 CF_JT = 20  # 4 entries: row of J_T
 CF_VN, CF_VT = 24, 25  # relative velocity along N and T (eq. 15)
 CF_BN, CF_BT = 26, 27  # velocity-product terms G_dot^T q_dot - J_dot theta_dot (eq. 20)
-N_FIELDS = 28
+CF_SD = 28  # rate of the contact position along the link, d s / dt [m/s], at (q_dot, theta_dot)
+N_FIELDS = 29
 
 
 @njit(cache=True, error_model="numpy")
@@ -171,6 +173,7 @@ def contact_kinematics(p, q, qd, theta, thetad, k, out):
     )
     out[CF_BN] = gn - jn
     out[CF_BT] = gt - jt
+    out[CF_SD] = sd
 
 
 @njit(cache=True, error_model="numpy")

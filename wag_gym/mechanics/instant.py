@@ -1,7 +1,8 @@
 """One instant of the inverse problem (section 4.3): the pieces both solvers share.
 
 * :func:`joint_acceleration`: eq. 33 with constraint stabilisation and null-space damping
-  (:func:`joint_acceleration_from_records` on contact records already computed);
+  (:func:`joint_acceleration_from_records` on contact records already computed), optionally
+  toward a target null-space motion (:func:`null_direction`, the ``null_motion`` decision);
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
 * :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
@@ -17,7 +18,15 @@ import numpy as np
 from numba import njit
 
 from wag_gym.mechanics.assembly import constraint_rows, lcp_matrix
-from wag_gym.mechanics.contact import CF_BT, CF_GT, CF_JT, CF_VT, contact_kinematics
+from wag_gym.mechanics.contact import (
+    CF_BT,
+    CF_GT,
+    CF_JT,
+    CF_SD,
+    CF_VT,
+    N_FIELDS,
+    contact_kinematics,
+)
 from wag_gym.mechanics.linalg import (
     gram,
     matvec,
@@ -31,6 +40,9 @@ from wag_gym.modes import NONE, ROLL, SLIDE
 __all__ = [
     "joint_acceleration",
     "joint_acceleration_from_records",
+    "null_direction",
+    "null_sign",
+    "NULL_SPEED",
     "slip_direction",
     "impending_slip",
     "condition_checks",
@@ -46,6 +58,9 @@ __all__ = [
 
 S_BAUMGARTE, S_NULL_DAMPING, S_SLIP_V_EPS, S_SLIP_A_EPS, S_RANK_TOL, S_GAP_TOL = 0, 1, 2, 3, 4, 5
 N_SETTINGS = 6
+
+NULL_SPEED = 1.0
+"""Joint speed [rad/s] of the null-space target at ``null_motion = +-1`` (modeling notes 5)."""
 
 
 @njit(cache=True, error_model="numpy")
@@ -67,7 +82,7 @@ def counting_condition(codes, n_theta=4, object_dof=3, rolling_rows=2):
 
 
 @njit(cache=True, error_model="numpy")
-def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
+def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings, null_speed=0.0):
     """Joint acceleration for the prescribed object motion (eq. 33, with eq. 20 as printed fixed).
 
     Solves the acceleration-level constraint (eq. 20) of the mode's rows
@@ -80,6 +95,12 @@ def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
     relative velocity ``v`` and the normal gaps back to zero so that they do not drift; the
     null-space damping stops a sliding finger when the object stops at a switch (modeling notes).
 
+    With ``null_speed != 0`` (the ``null_motion`` decision times :data:`NULL_SPEED`) and a
+    one-dimensional null space, the null-space motion is damped toward the target
+    ``null_speed * n`` instead of zero, ``theta_dd -= k ((I - J_A^+ J_A) theta_d - null_speed n)``,
+    with ``n`` the signed unit null vector of :func:`null_direction`; ``null_speed = 0`` is the
+    damped minimum-norm solution, by the same arithmetic.
+
     Args:
         p: Packed task parameters.
         codes: Mode codes per link.
@@ -87,6 +108,7 @@ def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
         theta, thetad: Joint angles and velocities.
         C: Contact records to fill for the links in contact, shape (4, N_FIELDS).
         settings: Solver settings vector.
+        null_speed: Target null-space joint speed [rad/s] (0: damp to zero).
 
     Returns:
         ``(theta_dd, ok)``; ``ok`` is False when ``J_A J_A^T`` is singular.
@@ -94,11 +116,16 @@ def joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings):
     for k in range(4):
         if codes[k] != NONE:
             contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+    if null_speed != 0.0:
+        target = null_direction(p, codes, q, theta, C)
+        for j in range(4):
+            target[j] *= null_speed
+        return joint_acceleration_from_records(codes, C, qdd, thetad, settings, target)
     return joint_acceleration_from_records(codes, C, qdd, thetad, settings)
 
 
 @njit(cache=True, error_model="numpy")
-def joint_acceleration_from_records(codes, C, qdd, thetad, settings):
+def joint_acceleration_from_records(codes, C, qdd, thetad, settings, null_target=None):
     """Eq. 33 as :func:`joint_acceleration`, with the contact records ``C`` already filled.
 
     Args:
@@ -107,6 +134,8 @@ def joint_acceleration_from_records(codes, C, qdd, thetad, settings):
         qdd: Object acceleration.
         thetad: Joint velocities.
         settings: Solver settings vector.
+        null_target: Target null-space joint velocity (in the null space of ``J_A``), or None
+            for zero.
 
     Returns:
         ``(theta_dd, ok)`` as :func:`joint_acceleration`.
@@ -123,10 +152,108 @@ def joint_acceleration_from_records(codes, C, qdd, thetad, settings):
     if kn != 0.0:
         z, ok2 = solve_small(JJt, matvec(JA, thetad))
         proj = rmatvec(JA, z)
-        for j in range(4):
-            thdd[j] -= kn * (thetad[j] - proj[j])
+        if null_target is None:
+            for j in range(4):
+                thdd[j] -= kn * (thetad[j] - proj[j])
+        else:
+            for j in range(4):
+                thdd[j] -= kn * (thetad[j] - proj[j] - null_target[j])
         ok = ok and ok2
     return thdd, ok
+
+
+@njit(cache=True, error_model="numpy")
+def null_sign(p, codes, q, theta, n):
+    """Sign convention of a null-space direction ``n`` of ``J_A`` (the ``null_motion`` decision).
+
+    ``+1`` when moving the joints along ``n`` with the object held still makes the contact of
+    the mode's last sliding link (highest index) move toward the link's tip (its position ``s``
+    along the link increases, ``ds/dt`` of eq. 15's contact kinematics), ``-1`` when toward the
+    joint. Where that rate vanishes exactly (or no link slides), the sign that makes the
+    largest-magnitude component of ``n`` (first such index) positive.
+
+    Args:
+        p: Packed task parameters.
+        codes: Mode codes per link.
+        q: Object pose.
+        theta: Joint angles.
+        n: Candidate direction, shape (4,).
+
+    Returns:
+        ``+1.0`` or ``-1.0``.
+    """
+    k_s = -1
+    for k in range(4):
+        if codes[k] == SLIDE:
+            k_s = k
+    rate = 0.0
+    if k_s >= 0:
+        rec = np.zeros(N_FIELDS)
+        contact_kinematics(p, q, np.zeros(3), theta, n, k_s, rec)
+        rate = rec[CF_SD]
+    if rate == 0.0:
+        big = 0
+        for j in range(4):
+            if abs(n[j]) > abs(n[big]):
+                big = j
+        rate = n[big]
+    return -1.0 if rate < 0.0 else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def null_direction(p, codes, q, theta, C):
+    """Signed unit vector ``n`` of a one-dimensional null space of ``J_A`` (eq. 18, 33).
+
+    For a mode with 3 constraint rows on the 4 joints (RS, 3S: ``n_theta = 2 n_R + n_S + 1``)
+    the null space of a full-rank ``J_A`` is spanned by the generalized cross product of its
+    rows, ``n_j = (-1)^j det(J_A without column j)``; it is normalised and signed by
+    :func:`null_sign` (positive: the sliding contact moves toward the link's tip). Modes whose
+    null space is 0-dimensional (4 rows) or, for a rank-deficient ``J_A``, more than
+    1-dimensional get ``n = 0``: the ``null_motion`` decision is then a no-op.
+
+    Args:
+        p: Packed task parameters.
+        codes: Mode codes per link.
+        q: Object pose.
+        theta: Joint angles.
+        C: Contact records of the state (rows of the links in contact filled).
+
+    Returns:
+        Shape (4,): ``n`` or zeros.
+    """
+    _, JA, _, _, _ = constraint_rows(codes, C)
+    n = np.zeros(4)
+    if JA.shape[0] != 3:
+        return n
+    scale = 1.0
+    for r in range(3):
+        row = 0.0
+        for c in range(4):
+            row += JA[r, c] * JA[r, c]
+        scale *= np.sqrt(row)
+    M = np.empty((3, 3))
+    for j in range(4):
+        cc = 0
+        for c in range(4):
+            if c != j:
+                for r in range(3):
+                    M[r, cc] = JA[r, c]
+                cc += 1
+        d = (
+            M[0, 0] * (M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1])
+            - M[0, 1] * (M[1, 0] * M[2, 2] - M[1, 2] * M[2, 0])
+            + M[0, 2] * (M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0])
+        )
+        n[j] = d if j % 2 == 0 else -d
+    norm = np.sqrt(np.sum(n * n))
+    if not norm > 1e-9 * scale:  # rank-deficient J_A: no 1-D null space
+        return np.zeros(4)
+    for j in range(4):
+        n[j] /= norm
+    sgn = null_sign(p, codes, q, theta, n)
+    for j in range(4):
+        n[j] *= sgn
+    return n
 
 
 @njit(cache=True, error_model="numpy")

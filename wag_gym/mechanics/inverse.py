@@ -17,12 +17,26 @@ of eq. 29-30 and at every instant (time step ``task.dt``):
 The cost is eq. 31 with ``P = tau^T tau``, integrated by Simpson's rule on each segment.
 
 Contact events: after every step, each link not in contact is tested against the object
-(capsule-ellipse distance). A link that touches (distance <= 0) joins the mode: sliding when its
+(capsule-ellipse distance). With ``on_event="join"`` (the default, the paper's hybrid view) a
+link that touches (distance <= 0) joins the mode: sliding when its
 relative tangential velocity is at least ``slip_v_eps``, else rolling (the paper's "contacts never
 break" hybrid view), the counting conditions are re-checked, and the joint velocities get the
 smallest change that satisfies the new contact rows (an inelastic touch of the finger; the
 object's motion is prescribed). The segment fails if the new mode violates (22)-(23); the checks
 (24)-(28) and the QP then run on the new mode from the next instant on. Every event is recorded.
+
+With ``on_event="stop"`` the touch is a decision point instead: the segment ends at the touch
+instant (its last instant, solved in the mode before the touch), the event is recorded with
+``ends_segment=True`` and the contact set after the touch (:attr:`PlanResult.contacts_after`),
+and no mode is chosen for the new link. The caller continues the same object trajectory with
+any mode of the new contact set: ``solve_segment(task, new_mode, t_touch, t_b, theta, theta_dot,
+t_a=t_a, t_b=t_b, touch=True, ...)`` re-uses the segment polynomial on ``[t_a, t_b]`` and applies
+the inelastic touch (:func:`inelastic_touch`) at its first instant.
+
+Decisions beyond the paper (modeling notes section 5): ``null_motion`` steers the null space of a
+redundant mode (:func:`~wag_gym.mechanics.instant.null_direction`), ``v_start``/``v_end`` let the
+object switch on the move (:func:`~wag_gym.trajectory.segment_state_bc`), and
+:func:`can_switch` refuses S->R while the contact still slips.
 """
 
 from __future__ import annotations
@@ -35,7 +49,9 @@ import numpy as np
 from scipy.integrate import simpson
 
 from wag_gym.failures import FailureCode, describe_failure
-from wag_gym.mechanics.instant import N_SETTINGS
+from wag_gym.mechanics.assembly import assemble
+from wag_gym.mechanics.contact import N_FIELDS, contact_kinematics
+from wag_gym.mechanics.instant import N_SETTINGS, NULL_SPEED
 from wag_gym.mechanics.kernel import (
     EV_CHAR,
     EV_CODE,
@@ -48,9 +64,10 @@ from wag_gym.mechanics.kernel import (
     segment_kernel,
 )
 from wag_gym.mechanics.reference import segment_reference
-from wag_gym.modes import ContactMode
+from wag_gym.mechanics.linalg import gram, rmatvec, solve_small
+from wag_gym.modes import NONE, ROLL, SLIDE, ContactMode
 from wag_gym.task import TaskParams
-from wag_gym.trajectory import nominal_pose
+from wag_gym.trajectory import nominal_pose, segment_state_bc
 
 __all__ = [
     "SolverSettings",
@@ -61,6 +78,9 @@ __all__ = [
     "segment_cost",
     "concatenate_results",
     "check_state",
+    "inelastic_touch",
+    "can_switch",
+    "NULL_SPEED",
 ]
 
 
@@ -136,21 +156,34 @@ class ContactEvent:
         tangential_velocity: Relative tangential velocity at the touch [m/s].
         joint_velocity_jump: Norm of the joint-velocity change of the inelastic touch [rad/s].
         admissible: Whether the new mode passed the counting conditions.
+        ends_segment: The touch ended the segment (``on_event="stop"``); then ``joined_as`` and
+            ``mode_after`` are None (the caller chooses the mode), the velocity jump is not
+            applied (0), and ``admissible`` says whether the touch lies on the link.
+        contacts_after: The links in contact after the touch.
     """
 
     time: float
     segment: int
     link: int
-    joined_as: str
-    mode_after: str
+    joined_as: str | None
+    mode_after: str | None
     penetration: float
     normal_velocity: float
     tangential_velocity: float
     joint_velocity_jump: float
     admissible: bool
+    ends_segment: bool = False
+    contacts_after: tuple[int, ...] = ()
 
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The fields as a dict; the stop rule's two fields only for a stopping touch (so that
+        the join rule's summaries stay as they were)."""
+        d = dataclasses.asdict(self)
+        if not self.ends_segment:
+            del d["ends_segment"], d["contacts_after"]
+        else:
+            d["contacts_after"] = list(self.contacts_after)
+        return d
 
 
 _ARRAYS = (
@@ -203,6 +236,9 @@ class PlanResult:
         events: Contact events in order.
         switch_times: The switching times of the plan.
         mode_sequence: The modes requested per segment.
+        start_jumps: Per segment, the norm of the joint-velocity change applied at its first
+            instant by an inelastic touch (``solve_segment(..., touch=True)``), else 0 [rad/s].
+        null_motions: Per segment, its ``null_motion`` decision.
     """
 
     t: np.ndarray
@@ -230,10 +266,36 @@ class PlanResult:
     events: list[ContactEvent] = field(default_factory=list)
     switch_times: tuple[float, ...] = ()
     mode_sequence: tuple[str, ...] = ()
+    start_jumps: list[float] = field(default_factory=list)
+    null_motions: list[float] = field(default_factory=list)
 
     @property
     def final_theta(self) -> np.ndarray:
         return self.theta[-1].copy()
+
+    @property
+    def stop_events(self) -> list[ContactEvent]:
+        """The touches that ended the last computed segment (``on_event="stop"``), else []."""
+        if not self.events or len(self.segment) == 0:
+            return []
+        last = int(self.segment[-1])
+        return [e for e in self.events if e.ends_segment and e.segment == last]
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the last segment ended early at a touch (``on_event="stop"``)."""
+        return bool(self.stop_events)
+
+    @property
+    def contacts_after(self) -> tuple[int, ...]:
+        """The links in contact at the end: the final mode's plus those of a stopping touch.
+
+        After a ``on_event="stop"`` result, the next segment's mode must name exactly these
+        links (any R/S combination of them, :func:`wag_gym.modes.modes_for_contacts`).
+        """
+        links = set(ContactMode(self.modes[-1]).contacts) if self.modes else set()
+        links.update(e.link for e in self.stop_events)
+        return tuple(sorted(links))
 
     @property
     def final_modes(self) -> str:
@@ -270,6 +332,96 @@ def check_state(name: str, value, size: int) -> np.ndarray:
     return arr
 
 
+def inelastic_touch(
+    task: TaskParams,
+    mode: ContactMode | str,
+    q: np.ndarray,
+    q_dot: np.ndarray,
+    theta: np.ndarray,
+    theta_dot: np.ndarray,
+) -> tuple[np.ndarray, float]:
+    """The inelastic touch: the smallest joint-velocity change that satisfies the mode's rows.
+
+    ``theta_dot + J_A^T (J_A J_A^T)^-1 v_A`` with ``v_A = G_A^T q_dot - J_A theta_dot`` the
+    relative velocity of the rows of eq. 18 (normal rows of every contact, tangential rows of the
+    rolling ones), so that afterwards ``v_A = 0``: the finger stops penetrating and, for a new
+    rolling contact, sticks; the object's motion is prescribed. The same rule as the kernel's
+    "join" event.
+
+    Returns:
+        ``(theta_dot_after, norm of the change)``.
+    """
+    mode = ContactMode.parse(mode)
+    p = task.packed()
+    codes = mode.codes
+    C = np.zeros((4, N_FIELDS))
+    q = np.asarray(q, dtype=float)
+    q_dot = np.asarray(q_dot, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    theta_dot = np.asarray(theta_dot, dtype=float)
+    for k in range(4):
+        if codes[k] != NONE:
+            contact_kinematics(p, q, q_dot, theta, theta_dot, k, C[k])
+    _, JA, _, _, _, vel, _ = assemble(codes, C, np.ones(4), task.mu)
+    if JA.shape[0] == 0:
+        return theta_dot.copy(), 0.0
+    y, _ = solve_small(gram(JA), vel)
+    dth = rmatvec(JA, y)
+    return theta_dot + dth, float(np.sqrt(np.sum(dth * dth)))
+
+
+def switch_refusal(
+    mode_from: ContactMode | str,
+    mode_to: ContactMode | str,
+    slip_velocities,
+    tol: float = 1e-6,
+) -> str | None:
+    """Why a switch from ``mode_from`` to ``mode_to`` is refused now, or None if allowed.
+
+    On the move (``solve_segment(..., v_start=...)``) a switch happens while the object and the
+    hand keep moving. R->S is always possible: a rolling contact has zero relative tangential
+    velocity at every instant, so it simply starts to slide. S->R is not while the contact
+    still slips: rolling imposes ``v_T = 0`` (eq. 18), which a finite slip velocity violates,
+    and stopping it would take an impulsive tangential force. So S->R is refused while
+    ``|v_T| > tol``; at rest (eq. 30) ``v_T = 0`` and any mode may follow. A link in contact
+    in ``mode_from`` that is free in ``mode_to`` is a release, refused ("contacts never break");
+    links new in ``mode_to`` are touches, allowed (see :func:`inelastic_touch`).
+
+    Args:
+        mode_from: The mode ending at the switch.
+        mode_to: The requested next mode.
+        slip_velocities: Relative tangential velocity per link at the switch [m/s], shape (4,)
+            (``PlanResult.slip_velocity[-1]``).
+        tol: Slip speed [m/s] below which a contact counts as stuck.
+
+    Returns:
+        A description of the refusal, or None.
+    """
+    a = ContactMode.parse(mode_from)
+    b = ContactMode.parse(mode_to)
+    v = check_state("slip_velocities", slip_velocities, 4)
+    ca, cb = a.codes, b.codes
+    for k in range(4):
+        if ca[k] != NONE and cb[k] == NONE:
+            return f"link {k} would leave the object: contacts never break"
+        if ca[k] == SLIDE and cb[k] == ROLL and abs(v[k]) > tol:
+            return (
+                f"S->R on link {k} while it slips at {v[k]:.3g} m/s (> {tol:g}): the slip must "
+                "stop first"
+            )
+    return None
+
+
+def can_switch(
+    mode_from: ContactMode | str,
+    mode_to: ContactMode | str,
+    slip_velocities,
+    tol: float = 1e-6,
+) -> bool:
+    """Whether the switch is allowed now; see :func:`switch_refusal` for the rule."""
+    return switch_refusal(mode_from, mode_to, slip_velocities, tol) is None
+
+
 def solve_segment(
     task: TaskParams,
     mode: ContactMode | str,
@@ -283,23 +435,56 @@ def solve_segment(
     segment_index: int = 0,
     engine: str = "compiled",
     solver: str = "daqp",
+    *,
+    t_a: float | None = None,
+    t_b: float | None = None,
+    v_start: np.ndarray | None = None,
+    v_end: np.ndarray | None = None,
+    null_motion: float = 0.0,
+    on_event: str = "join",
+    touch: bool = False,
 ) -> PlanResult:
     """Solve the inverse problem on ``[t_start, t_end]`` for one mode.
 
+    The object follows the segment polynomial on ``[t_a, t_b]`` (default ``[t_start, t_end]``)
+    from ``q_start`` to ``q_end``: the rest-to-rest quintic of eq. 29-30, or with ``v_start``/
+    ``v_end`` the quintic Hermite with those end velocities (switching on the move,
+    :func:`~wag_gym.trajectory.segment_state_bc`). The hand is solved over ``[t_start, t_end]``,
+    a part of ``[t_a, t_b]``: with ``t_start > t_a`` a segment that a touch stopped
+    (``on_event="stop"``) continues the same object trajectory from a moving state.
+
     Args:
         task: Task parameters.
-        mode: The contact mode at ``t_start`` (contact events may extend it).
-        t_start: Segment start ``t_j`` [s].
-        t_end: Segment end ``t_j+1`` [s], > ``t_start``.
+        mode: The contact mode at ``t_start`` (under ``on_event="join"`` contact events may
+            extend it).
+        t_start: Start of the solved interval ``t_j`` [s].
+        t_end: Its end ``t_j+1`` [s], > ``t_start``.
         theta: Joint angles at ``t_start``.
         theta_dot: Joint velocities at ``t_start`` (default zero: at rest, eq. 30).
         settings: Solver settings.
-        q_start, q_end: Segment end poses; default the nominal trajectory at the two times
+        q_start, q_end: Poses at ``t_a`` and ``t_b``; default the nominal trajectory there
             (eq. 29).
         segment_index: Recorded in the result.
         engine: ``"compiled"`` (the numba kernel, closed-form forces) or ``"reference"``
-            (numpy + qpsolvers, :mod:`wag_gym.mechanics.reference`; stops at a contact event).
+            (numpy + qpsolvers, :mod:`wag_gym.mechanics.reference`; under ``"join"`` it stops
+            at a contact event).
         solver: qpsolvers solver of the reference engine.
+        t_a, t_b: The interval of the segment polynomial, ``t_a <= t_start < t_end <= t_b``
+            (default ``t_start`` and ``t_end``).
+        v_start, v_end: Object velocities at ``t_a`` and ``t_b``, shape (3,) (default zero:
+            rest to rest, eq. 30, by the same arithmetic as today).
+        null_motion: The redundancy decision, dimensionless in ``[-1, 1]``: the null-space
+            joint velocity of a mode with a one-dimensional null space of ``J_A`` (RS, 3S) is
+            damped (rate ``settings.null_damping``) toward ``null_motion * NULL_SPEED * n`` with
+            ``n`` the unit null vector signed so that positive moves the sliding contact toward
+            its link's tip (:func:`~wag_gym.mechanics.instant.null_direction`). 0 is today's
+            damped minimum-norm solution, bit for bit; a no-op for modes without (or with a
+            more than one-dimensional) null space.
+        on_event: ``"join"`` (default): a touching link joins the mode (modeling notes 4);
+            ``"stop"``: the touch ends the segment (see the module docstring).
+        touch: Apply the inelastic touch (:func:`inelastic_touch`) for ``mode``'s rows at
+            ``t_start`` before solving, as after a ``"stop"`` touch; its size is recorded in
+            ``start_jumps``.
 
     Returns:
         The segment's :class:`PlanResult`.
@@ -310,32 +495,54 @@ def solve_segment(
     t_end = float(t_end)
     if not (math.isfinite(t_start) and math.isfinite(t_end)) or t_end <= t_start:
         raise ValueError(f"segment times must be finite with t1 > t0, got t0={t_start}, t1={t_end}")
+    ta = t_start if t_a is None else float(t_a)
+    tb = t_end if t_b is None else float(t_b)
+    if not (math.isfinite(ta) and math.isfinite(tb)) or not ta <= t_start < t_end <= tb:
+        raise ValueError(
+            f"the solved interval [{t_start}, {t_end}] must lie in the segment polynomial's "
+            f"[t_a, t_b] = [{ta}, {tb}]"
+        )
+    if on_event not in ("join", "stop"):
+        raise ValueError(f"on_event must be 'join' or 'stop', got {on_event!r}")
+    null_motion = float(null_motion)
+    if not (math.isfinite(null_motion) and -1.0 <= null_motion <= 1.0):
+        raise ValueError(f"null_motion must be in [-1, 1], got {null_motion}")
     theta = check_state("theta", theta, 4)
     theta_dot = np.zeros(4) if theta_dot is None else check_state("theta_dot", theta_dot, 4)
     qa = check_state(
         "q_start",
-        nominal_pose(task.q_start, task.q_goal, task.t_goal, t_start)
-        if q_start is None
-        else q_start,
+        nominal_pose(task.q_start, task.q_goal, task.t_goal, ta) if q_start is None else q_start,
         3,
     )
     qb = check_state(
         "q_end",
-        nominal_pose(task.q_start, task.q_goal, task.t_goal, t_end) if q_end is None else q_end,
+        nominal_pose(task.q_start, task.q_goal, task.t_goal, tb) if q_end is None else q_end,
         3,
     )
+    va = np.zeros(3) if v_start is None else check_state("v_start", v_start, 3)
+    vb = np.zeros(3) if v_end is None else check_state("v_end", v_end, 3)
+    jump = 0.0
+    if touch:
+        q0, qd0, _ = segment_state_bc(qa, qb, va, vb, ta, tb, t_start)
+        theta_dot, jump = inelastic_touch(task, mode, q0, qd0, theta, theta_dot)
     n_steps = max(2, int(round((t_end - t_start) / task.dt)))
     args = (
         task.packed(),
         mode.codes,
         qa,
         qb,
-        t_start,
-        t_end,
+        ta,
+        tb,
         theta,
         theta_dot,
         n_steps,
         settings.vector(),
+        t_start,
+        t_end,
+        va,
+        vb,
+        null_motion * NULL_SPEED,
+        on_event == "stop",
     )
     if engine == "compiled":
         out = segment_kernel(*args)
@@ -343,7 +550,10 @@ def solve_segment(
         out = segment_reference(*args, solver=solver)
     else:
         raise ValueError(f"engine must be 'compiled' or 'reference', got {engine!r}")
-    return _segment_result(out, mode, segment_index)
+    result = _segment_result(out, mode, segment_index)
+    result.start_jumps = [jump]
+    result.null_motions = [null_motion]
+    return result
 
 
 def _mode_strings(codes: np.ndarray) -> list[str]:
@@ -371,21 +581,31 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
     arrays = {k: v[:n].copy() for k, v in zip(_ARRAYS, out[1:17], strict=True)}
     modes = _mode_strings(MODES[:n])
     evs = []
+    stop_links = [int(e[EV_LINK]) for e in events[:n_events] if int(e[EV_CHAR]) == NONE]
     for e in events[:n_events]:
         link = int(e[EV_LINK])
-        char = "R" if int(e[EV_CHAR]) == 1 else "S"
+        stops = int(e[EV_CHAR]) == NONE  # on_event="stop": the mode is not chosen
+        if stops:
+            char = mode_after = None
+            contacts_after = tuple(sorted(set(mode.contacts) | set(stop_links)))
+        else:
+            char = "R" if int(e[EV_CHAR]) == ROLL else "S"
+            after = ContactMode.from_codes(_mode_after(mode, events[: len(evs) + 1]))
+            mode_after, contacts_after = str(after), after.contacts
         evs.append(
             ContactEvent(
                 time=float(e[EV_TIME]),
                 segment=segment_index,
                 link=link,
                 joined_as=char,
-                mode_after=str(ContactMode.from_codes(_mode_after(mode, events[: len(evs) + 1]))),
+                mode_after=mode_after,
                 penetration=float(e[EV_PENETRATION]),
                 normal_velocity=float(e[EV_VN]),
                 tangential_velocity=float(e[EV_VT]),
                 joint_velocity_jump=float(e[EV_DTHETA]),
                 admissible=int(e[EV_CODE]) == 0,
+                ends_segment=stops,
+                contacts_after=contacts_after,
             )
         )
     failure = None
@@ -400,13 +620,14 @@ def _segment_result(out, mode: ContactMode, segment_index: int) -> PlanResult:
         )
         if evs and not evs[-1].admissible:
             e = evs[-1]
-            failure = dataclasses.replace(
-                failure,
-                condition=(
+            if e.ends_segment:
+                condition = f"contact event: link {e.link} touched the object: {failure.condition}"
+            else:
+                condition = (
                     f"contact event: link {e.link} touched the object and the new mode "
                     f"{e.mode_after} violates {failure.condition}"
-                ),
-            )
+                )
+            failure = dataclasses.replace(failure, condition=condition)
     cost = segment_cost(arrays["t"], arrays["tau"])
     return PlanResult(
         **arrays,
@@ -446,4 +667,6 @@ def concatenate_results(
         events=[e for r in parts for e in r.events],
         switch_times=switch_times,
         mode_sequence=modes,
+        start_jumps=[j for r in parts for j in r.start_jumps],
+        null_motions=[m for r in parts for m in r.null_motions],
     )

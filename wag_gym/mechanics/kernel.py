@@ -46,7 +46,7 @@ from wag_gym.mechanics.instant import (
 from wag_gym.mechanics.linalg import gram, matvec, rmatvec, solve_small
 from wag_gym.modes import NONE, ROLL, SLIDE
 from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
-from wag_gym.trajectory import segment_state
+from wag_gym.trajectory import segment_state_bc
 
 # Failure codes beyond the paper's equation numbers (22-28), as plain ints for the kernels.
 FAIL_QP = int(FailureCode.QP_INFEASIBLE)
@@ -90,29 +90,34 @@ def force_failure_code(status, rank_code):
 
 
 @njit(cache=True, error_model="numpy")
-def _rk4_step(p, codes, q_a, q_b, t_a, t_b, t, h, theta, thetad, a1, C, settings):
-    """One classical RK4 step of (theta, theta_dot); ``a1`` is theta_dd at the step's start."""
+def _rk4_step(p, codes, traj, t, h, theta, thetad, a1, C, settings, null_speed):
+    """One classical RK4 step of (theta, theta_dot); ``a1`` is theta_dd at the step's start.
+
+    ``traj = (q_a, q_b, v_a, v_b, t_a, t_b)`` is the segment polynomial
+    (:func:`~wag_gym.trajectory.segment_state_bc`).
+    """
+    q_a, q_b, v_a, v_b, t_a, t_b = traj
     hh = 0.5 * h
-    q2, qd2, qdd2 = segment_state(q_a, q_b, t_a, t_b, t + hh)
+    q2, qd2, qdd2 = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + hh)
     th2 = np.empty(4)
     thd2 = np.empty(4)
     for j in range(4):
         th2[j] = theta[j] + hh * thetad[j]
         thd2[j] = thetad[j] + hh * a1[j]
-    a2, ok2 = joint_acceleration(p, codes, q2, qd2, qdd2, th2, thd2, C, settings)
+    a2, ok2 = joint_acceleration(p, codes, q2, qd2, qdd2, th2, thd2, C, settings, null_speed)
     th3 = np.empty(4)
     thd3 = np.empty(4)
     for j in range(4):
         th3[j] = theta[j] + hh * thd2[j]
         thd3[j] = thetad[j] + hh * a2[j]
-    a3, ok3 = joint_acceleration(p, codes, q2, qd2, qdd2, th3, thd3, C, settings)
-    q4, qd4, qdd4 = segment_state(q_a, q_b, t_a, t_b, t + h)
+    a3, ok3 = joint_acceleration(p, codes, q2, qd2, qdd2, th3, thd3, C, settings, null_speed)
+    q4, qd4, qdd4 = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + h)
     th4 = np.empty(4)
     thd4 = np.empty(4)
     for j in range(4):
         th4[j] = theta[j] + h * thd3[j]
         thd4[j] = thetad[j] + h * a3[j]
-    a4, ok4 = joint_acceleration(p, codes, q4, qd4, qdd4, th4, thd4, C, settings)
+    a4, ok4 = joint_acceleration(p, codes, q4, qd4, qdd4, th4, thd4, C, settings, null_speed)
     theta_new = np.empty(4)
     thetad_new = np.empty(4)
     h6 = h / 6.0
@@ -123,8 +128,33 @@ def _rk4_step(p, codes, q_a, q_b, t_a, t_b, t, h, theta, thetad, a1, C, settings
 
 
 @njit(cache=True, error_model="numpy")
-def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, settings):
-    """Solve the inverse problem on one rest-to-rest segment; see ``inverse.solve_segment``.
+def segment_kernel(
+    p,
+    codes_in,
+    q_a,
+    q_b,
+    t_a,
+    t_b,
+    theta0,
+    thetad0,
+    n_steps,
+    settings,
+    t_from,
+    t_to,
+    v_a,
+    v_b,
+    null_speed,
+    stop_on_event,
+):
+    """Solve the inverse problem on one segment; see ``inverse.solve_segment``.
+
+    The object follows the segment polynomial from ``q_a`` (velocity ``v_a``) at ``t_a`` to
+    ``q_b`` (``v_b``) at ``t_b`` (eq. 29-30 when both velocities vanish); the hand is solved over
+    ``[t_from, t_to]`` within it, from ``theta0, thetad0`` at ``t_from``, in ``n_steps`` steps.
+    ``null_speed`` [rad/s] is the null-space target of eq. 33 (``instant.joint_acceleration``).
+    With ``stop_on_event`` a touch ends the segment: the touch instant is the last one, with
+    the mode unchanged, and the event's ``EV_CHAR`` is 0 (the new link's mode is not chosen);
+    otherwise the touching link joins the mode.
 
     Returns:
         ``(n, T, Q, QD, QDD, TH, THD, THDD, TAU, FN, FT, VT, GAP, SPOS, BETA, SV, MINOR, MODES,
@@ -132,7 +162,8 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
         ``fail = [code, time, link, value]`` (code 0: feasible).
     """
     n_all = n_steps + 1
-    h = (t_b - t_a) / n_steps
+    h = (t_to - t_from) / n_steps
+    traj = (q_a, q_b, v_a, v_b, t_a, t_b)
     T = np.zeros(n_all)
     Q = np.zeros((n_all, 3))
     QD = np.zeros((n_all, 3))
@@ -166,23 +197,24 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
     code = counting_condition(codes)
     n = 0
     n_loop = n_all
-    if code != 0:  # record the state at t_a only, so that callers always get one instant
-        fail[0], fail[1], fail[2] = code, t_a, -1
-        T[0] = t_a
-        Q[0], QD[0], QDD[0] = segment_state(q_a, q_b, t_a, t_b, t_a)
+    last = n_all - 1  # index of the last instant (earlier when a touch stops the segment)
+    if code != 0:  # record the state at t_from only, so that callers always get one instant
+        fail[0], fail[1], fail[2] = code, t_from, -1
+        T[0] = t_from
+        Q[0], QD[0], QDD[0] = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t_from)
         TH[0] = theta
         THD[0] = thetad
         MODES[0] = codes
         n = 1
         n_loop = 0
     for i in range(n_loop):
-        t = t_a + i * h
-        q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
-        thdd, ok = joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings)
+        t = t_from + i * h
+        q, qd, qdd = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t)
+        thdd, ok = joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings, null_speed)
         Ma, ga = hand_dynamics(p, theta, thetad)
         # sliding directions (eq. 10) need J_A, G_A of the mode
         GA, JA, _, _, _ = constraint_rows(codes, C)
-        qdd_next = segment_state(q_a, q_b, t_a, t_b, t + h)[2]
+        qdd_next = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + h)[2]
         for k in range(4):
             if codes[k] == SLIDE:
                 slip[k] = slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, slip[k], settings)
@@ -241,17 +273,17 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
         if code != 0:
             fail[0], fail[1], fail[2], fail[3] = code, t, fail_link, value
             break
-        if i == n_all - 1:
+        if i == last:
             break
         theta, thetad, ok = _rk4_step(
-            p, codes, q_a, q_b, t_a, t_b, t, h, theta, thetad, thdd, C, settings
+            p, codes, traj, t, h, theta, thetad, thdd, C, settings, null_speed
         )
         if not (ok and np.all(np.isfinite(theta)) and np.all(np.isfinite(thetad))):
             fail[0], fail[1], fail[2] = FAIL_NONFINITE, t + h, -1
             break
         # contact events: a link not in contact touching the object joins the mode
         t1 = t + h
-        q1, qd1, _ = segment_state(q_a, q_b, t_a, t_b, t1)
+        q1, qd1, _ = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t1)
         free_gap[:] = np.nan
         for k in range(4):
             if codes[k] != NONE:
@@ -267,6 +299,18 @@ def segment_kernel(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, se
             ev[EV_PENETRATION] = -g
             ev[EV_VN] = C[k, CF_VN]
             ev[EV_VT] = C[k, CF_VT]
+            if stop_on_event:  # the touch ends the segment; the caller picks the new mode
+                ev[EV_CHAR] = 0
+                n_events += 1
+                ecode = 0
+                if not 0.0 <= C[k, CF_S] <= p[P_LEN + k]:
+                    ecode = FAIL_PAST_END
+                ev[EV_CODE] = ecode
+                if ecode != 0:
+                    fail[0], fail[1], fail[2], fail[3] = ecode, t1, k, -g
+                    break
+                last = i + 1
+                continue
             sliding = abs(C[k, CF_VT]) >= settings[S_SLIP_V_EPS]
             codes[k] = SLIDE if sliding else ROLL
             ev[EV_CHAR] = codes[k]

@@ -7,8 +7,11 @@ normal equations, singular values from ``numpy.linalg.svd`` and principal minors
 form, and a Python RK4 loop. The contact geometry, the mode matrices and the policy rules (sliding
 direction, touch rule) are the shared kernels, so a disagreement points at the fast numerics.
 It is about 20 times slower (``python -m wag_gym.bench``) and is used by the tests and the
-benchmark only. It stops at the first contact event (the tests compare the two paths on plans
-without events; events are tested on the compiled path).
+benchmark only. Under the "join" event rule it stops at the first contact event (the tests compare
+the two paths on plans without events; joins are tested on the compiled path); with
+``stop_on_event`` it ends the segment at the touch like the kernel. The null-space direction of
+the ``null_motion`` decision comes from ``numpy.linalg.svd`` (the kernel: a generalized cross
+product), signed by the shared convention :func:`~wag_gym.mechanics.instant.null_sign`.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from wag_gym.mechanics.contact import (
     CF_BETA,
     CF_GAP,
     CF_S,
+    CF_VN,
     CF_VT,
     capsule_gap,
     contact_records,
@@ -33,23 +37,47 @@ from wag_gym.mechanics.instant import (
     S_NULL_DAMPING,
     S_RANK_TOL,
     counting_condition,
+    null_sign,
     slip_direction,
 )
-from wag_gym.mechanics.kernel import FAIL_QP, FAIL_REFERENCE_EVENT, N_EV
+from wag_gym.mechanics.kernel import (
+    EV_CODE,
+    EV_LINK,
+    EV_PENETRATION,
+    EV_TIME,
+    EV_VN,
+    EV_VT,
+    FAIL_PAST_END,
+    FAIL_QP,
+    FAIL_REFERENCE_EVENT,
+    N_EV,
+)
 from wag_gym.modes import NONE, SLIDE
-from wag_gym.task import P_GX, P_GZ, P_IO, P_MO, P_MU
-from wag_gym.trajectory import segment_state
+from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
+from wag_gym.trajectory import segment_state_bc
 
 __all__ = ["segment_reference"]
 
 
-def _theta_ddot(p, codes, q, qd, qdd, theta, thetad, s):
+def _null_target(p, codes, q, theta, JA, null_speed):
+    """``null_speed * n`` with ``n`` the signed unit null vector of a rank-3 ``J_A`` (SVD)."""
+    if null_speed == 0.0 or JA.shape[0] != 3:
+        return np.zeros(4)
+    _, sv, vt = np.linalg.svd(JA)
+    if sv[-1] <= 1e-9 * sv[0]:
+        return np.zeros(4)
+    n = vt[-1].copy()
+    return null_speed * null_sign(p, codes, q, theta, n) * n
+
+
+def _theta_ddot(p, codes, q, qd, qdd, theta, thetad, s, null_speed=0.0):
     C = contact_records(p, q, qd, theta, thetad)
     GA, JA, _, _, bias, vel, gap = assemble(codes, C, np.ones(4), 0.0)
     lam = s[S_BAUMGARTE]
     Jp = np.linalg.pinv(JA)
     rhs = GA.T @ qdd + bias + 2 * lam * vel + lam**2 * gap
-    return Jp @ rhs - s[S_NULL_DAMPING] * (np.eye(4) - Jp @ JA) @ thetad, C
+    target = _null_target(p, codes, q, theta, JA, null_speed)
+    return Jp @ rhs - s[S_NULL_DAMPING] * ((np.eye(4) - Jp @ JA) @ thetad - target), C
 
 
 def _min_minor(A):
@@ -62,16 +90,38 @@ def _min_minor(A):
     )
 
 
-def _outputs(n, rows, modes, fail):
-    """The kernel's output tuple (no contact events: the reference stops before them)."""
+def _outputs(n, rows, modes, fail, events=None, n_events=0):
+    """The kernel's output tuple (events only under ``stop_on_event``)."""
     out = [v[:, 0] if v.shape[1] == 1 else v for v in rows.values()]
-    return (n, *out, modes, fail, np.zeros((4, N_EV)), 0)
+    return (n, *out, modes, fail, np.zeros((4, N_EV)) if events is None else events, n_events)
 
 
-def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps, s, solver="daqp"):
+def segment_reference(
+    p,
+    codes_in,
+    q_a,
+    q_b,
+    t_a,
+    t_b,
+    theta0,
+    thetad0,
+    n_steps,
+    s,
+    t_from,
+    t_to,
+    v_a,
+    v_b,
+    null_speed,
+    stop_on_event,
+    solver="daqp",
+):
     """Same signature and outputs as ``segment_kernel`` (plus the QP ``solver`` name)."""
     n_all = n_steps + 1
-    h = (t_b - t_a) / n_steps
+    h = (t_to - t_from) / n_steps
+
+    def segment_state(q_a, q_b, t_a, t_b, t):
+        return segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t)
+
     rows = {
         k: np.zeros((n_all, w))
         for k, w in (
@@ -103,23 +153,26 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
     mu = p[P_MU]
     theta, thetad = theta0.copy(), thetad0.copy()
     slip = np.zeros(4)
+    events = np.zeros((4, N_EV))
+    n_events = 0
+    last = n_all - 1
     n = 0
-    if counting_condition(codes):  # like the kernel: only the state at t_a
-        fail[:3] = counting_condition(codes), t_a, -1
-        rows["T"][0] = t_a
-        rows["Q"][0], rows["QD"][0], rows["QDD"][0] = segment_state(q_a, q_b, t_a, t_b, t_a)
+    if counting_condition(codes):  # like the kernel: only the state at t_from
+        fail[:3] = counting_condition(codes), t_from, -1
+        rows["T"][0] = t_from
+        rows["Q"][0], rows["QD"][0], rows["QDD"][0] = segment_state(q_a, q_b, t_a, t_b, t_from)
         rows["TH"][0], rows["THD"][0] = theta0, thetad0
         modes[0] = codes
         return _outputs(1, rows, modes, fail)
 
     def acc(t, th, thd):
         q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
-        return _theta_ddot(p, codes, q, qd, qdd, th, thd, s)[0]
+        return _theta_ddot(p, codes, q, qd, qdd, th, thd, s, null_speed)[0]
 
     for i in range(n_all):
-        t = t_a + i * h
+        t = t_from + i * h
         q, qd, qdd = segment_state(q_a, q_b, t_a, t_b, t)
-        thdd, C = _theta_ddot(p, codes, q, qd, qdd, theta, thetad, s)
+        thdd, C = _theta_ddot(p, codes, q, qd, qdd, theta, thetad, s, null_speed)
         Ma, ga = hand_dynamics(p, theta, thetad)
         GA, JA, _, _, _, _, _ = assemble(codes, C, np.ones(4), mu)
         qdd_next = segment_state(q_a, q_b, t_a, t_b, t + h)[2]
@@ -176,7 +229,7 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
         if code:
             fail[:3] = code, t, -1
             break
-        if i == n_all - 1:
+        if i == last:
             break
         k1 = acc(t, theta, thetad)
         th2, thd2 = theta + 0.5 * h * thetad, thetad + 0.5 * h * k1
@@ -189,7 +242,24 @@ def segment_reference(p, codes_in, q_a, q_b, t_a, t_b, theta0, thetad0, n_steps,
         thetad = thetad + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         q1, qd1, _ = segment_state(q_a, q_b, t_a, t_b, t + h)
         C1 = contact_records(p, q1, qd1, theta, thetad)
-        if any(codes[k] == NONE and capsule_gap(p, q1, theta, k, C1[k]) <= 0.0 for k in range(4)):
+        touching = [
+            (k, g)
+            for k in range(4)
+            if codes[k] == NONE and (g := capsule_gap(p, q1, theta, k, C1[k])) <= 0.0
+        ]
+        if touching and not stop_on_event:
             fail[:3] = FAIL_REFERENCE_EVENT, t + h, -1  # out of the reference's scope
             break
-    return _outputs(n, rows, modes, fail)
+        for k, g in touching:  # stop_on_event: the touch instant is the last one
+            ev = events[n_events]
+            ev[EV_TIME], ev[EV_LINK], ev[EV_PENETRATION] = t + h, k, -g
+            ev[EV_VN], ev[EV_VT] = C1[k, CF_VN], C1[k, CF_VT]
+            n_events += 1
+            if not 0.0 <= C1[k, CF_S] <= p[P_LEN + k]:
+                ev[EV_CODE] = FAIL_PAST_END
+                fail[:] = FAIL_PAST_END, t + h, k, -g
+                break
+            last = i + 1
+        if fail[0]:
+            break
+    return _outputs(n, rows, modes, fail, events, n_events)
