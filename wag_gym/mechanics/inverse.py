@@ -63,8 +63,8 @@ from wag_gym.mechanics.kernel import (
     EV_VT,
     segment_kernel,
 )
-from wag_gym.mechanics.reference import segment_reference
 from wag_gym.mechanics.linalg import gram, rmatvec, solve_small
+from wag_gym.mechanics.reference import segment_reference
 from wag_gym.modes import NONE, ROLL, SLIDE, ContactMode
 from wag_gym.task import TaskParams
 from wag_gym.trajectory import nominal_pose, segment_state_bc
