@@ -166,11 +166,14 @@ def joint_acceleration_from_records(codes, C, qdd, thetad, settings, null_target
 def null_sign(p, codes, q, theta, n):
     """Sign convention of a null-space direction ``n`` of ``J_A`` (the ``null_motion`` decision).
 
-    ``+1`` when moving the joints along ``n`` with the object held still makes the contact of
-    the mode's last sliding link (highest index) move toward the link's tip (its position ``s``
+    ``+1`` when moving the joints along ``n`` with the object held still makes the sliding
+    contact that this motion moves fastest along its link (largest ``|ds/dt|`` among the
+    mode's sliding links, the first on a tie) move toward the link's tip (its position ``s``
     along the link increases, ``ds/dt`` of eq. 15's contact kinematics), ``-1`` when toward the
-    joint. Where that rate vanishes exactly (or no link slides), the sign that makes the
-    largest-magnitude component of ``n`` (first such index) positive.
+    joint. In RS modes this is the one sliding contact; in 3S the one on the finger whose joints
+    the null space moves (the others' rates vanish up to rounding). Where every rate is below
+    1e-12 m/s per rad/s (or no link slides), the sign that makes the largest-magnitude
+    component of ``n`` (first such index) positive.
 
     Args:
         p: Packed task parameters.
@@ -182,16 +185,14 @@ def null_sign(p, codes, q, theta, n):
     Returns:
         ``+1.0`` or ``-1.0``.
     """
-    k_s = -1
+    rate = 0.0
+    rec = np.zeros(N_FIELDS)
     for k in range(4):
         if codes[k] == SLIDE:
-            k_s = k
-    rate = 0.0
-    if k_s >= 0:
-        rec = np.zeros(N_FIELDS)
-        contact_kinematics(p, q, np.zeros(3), theta, n, k_s, rec)
-        rate = rec[CF_SD]
-    if rate == 0.0:
+            contact_kinematics(p, q, np.zeros(3), theta, n, k, rec)
+            if abs(rec[CF_SD]) > abs(rate):
+                rate = rec[CF_SD]
+    if abs(rate) <= 1e-12:
         big = 0
         for j in range(4):
             if abs(n[j]) > abs(n[big]):

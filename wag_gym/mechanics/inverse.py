@@ -278,8 +278,12 @@ class PlanResult:
         """The touches that ended the last computed segment (``on_event="stop"``), else []."""
         if not self.events or len(self.segment) == 0:
             return []
-        last = int(self.segment[-1])
-        return [e for e in self.events if e.ends_segment and e.segment == last]
+        last, t_end = int(self.segment[-1]), float(self.t[-1])
+        return [
+            e
+            for e in self.events
+            if e.ends_segment and e.segment == last and abs(e.time - t_end) <= 1e-9
+        ]
 
     @property
     def stopped(self) -> bool:
