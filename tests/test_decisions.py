@@ -17,6 +17,7 @@ from wag_gym.mechanics.instant import NULL_SPEED, null_direction
 from wag_gym.mechanics.inverse import (
     can_switch,
     concatenate_results,
+    continue_segment,
     inelastic_touch,
     solve_segment,
     switch_refusal,
@@ -217,6 +218,15 @@ def test_continuation_reproduces_the_join_rule(task, stopped):
     whole = concatenate_results([stop, c])
     assert whole.feasible and whole.start_jumps == [0.0, c.start_jumps[0]]
     assert whole.contacts_after == (1, 2, 3) and not whole.stopped
+    assert [pl.t_a for pl in whole.polynomials] == [1.0, 1.0]
+    # the convenience wrapper does the same from the stopped result alone
+    again = continue_segment(task, stop, "-RSS", on_event="join")
+    assert np.array_equal(again.theta, c.theta) and np.array_equal(again.tau, c.tau)
+    assert again.segment[0] == 1 and again.polynomials[0].t_b == 2.0
+    with pytest.raises(ValueError, match="contacts after the touch"):
+        continue_segment(task, stop, "-R-S")
+    with pytest.raises(ValueError, match="stopped"):
+        continue_segment(task, c, "-RSS")
 
 
 @pytest.mark.parametrize("null_motion", [0.0, 0.5, -0.5])

@@ -79,6 +79,8 @@ __all__ = [
     "concatenate_results",
     "check_state",
     "inelastic_touch",
+    "continue_segment",
+    "SegmentPolynomial",
     "can_switch",
     "NULL_SPEED",
 ]
@@ -186,6 +188,24 @@ class ContactEvent:
         return d
 
 
+@dataclass(frozen=True, eq=False)
+class SegmentPolynomial:
+    """The object's trajectory on a segment: from ``q_a`` (velocity ``v_a``) at ``t_a`` to
+    ``q_b`` (``v_b``) at ``t_b`` (eq. 29-30 when both velocities vanish; the quintic Hermite of
+    :func:`~wag_gym.trajectory.segment_state_bc` otherwise)."""
+
+    t_a: float
+    t_b: float
+    q_a: np.ndarray
+    q_b: np.ndarray
+    v_a: np.ndarray
+    v_b: np.ndarray
+
+    def state(self, t: float):
+        """``(q, q_dot, q_ddot)`` at ``t``."""
+        return segment_state_bc(self.q_a, self.q_b, self.v_a, self.v_b, self.t_a, self.t_b, t)
+
+
 _ARRAYS = (
     "t",
     "q",
@@ -239,6 +259,8 @@ class PlanResult:
         start_jumps: Per segment, the norm of the joint-velocity change applied at its first
             instant by an inelastic touch (``solve_segment(..., touch=True)``), else 0 [rad/s].
         null_motions: Per segment, its ``null_motion`` decision.
+        polynomials: Per segment, the object's :class:`SegmentPolynomial` (what a continuation
+            after a stopping touch re-uses, :func:`continue_segment`).
     """
 
     t: np.ndarray
@@ -268,6 +290,7 @@ class PlanResult:
     mode_sequence: tuple[str, ...] = ()
     start_jumps: list[float] = field(default_factory=list)
     null_motions: list[float] = field(default_factory=list)
+    polynomials: list[SegmentPolynomial] = field(default_factory=list)
 
     @property
     def final_theta(self) -> np.ndarray:
@@ -557,7 +580,62 @@ def solve_segment(
     result = _segment_result(out, mode, segment_index)
     result.start_jumps = [jump]
     result.null_motions = [null_motion]
+    result.polynomials = [SegmentPolynomial(ta, tb, qa, qb, va, vb)]
     return result
+
+
+def continue_segment(
+    task: TaskParams,
+    stopped: PlanResult,
+    mode: ContactMode | str,
+    t_end: float | None = None,
+    settings: SolverSettings | None = None,
+    null_motion: float = 0.0,
+    on_event: str = "stop",
+    engine: str = "compiled",
+    solver: str = "daqp",
+) -> PlanResult:
+    """Continue the last segment of ``stopped`` after its touch, in a mode the caller chose.
+
+    ``solve_segment`` from the touch state (joint angles and velocities of the last instant,
+    the object moving along the same :class:`SegmentPolynomial`) to ``t_end`` (default the
+    polynomial's ``t_b``) with the inelastic touch of :func:`inelastic_touch` applied first.
+    ``mode`` must name exactly ``stopped.contacts_after``. The segment index is the stopped
+    segment's plus one.
+
+    Raises:
+        ValueError: when ``stopped`` did not stop at a touch, or ``mode`` names other contacts.
+    """
+    if not stopped.stopped or not stopped.polynomials:
+        raise ValueError("continue_segment needs a result that a touch stopped (on_event='stop')")
+    mode = ContactMode.parse(mode)
+    if mode.contacts != stopped.contacts_after:
+        raise ValueError(
+            f"mode {mode} must name the contacts after the touch, links "
+            f"{list(stopped.contacts_after)}"
+        )
+    poly = stopped.polynomials[-1]
+    return solve_segment(
+        task,
+        mode,
+        float(stopped.t[-1]),
+        poly.t_b if t_end is None else t_end,
+        stopped.theta[-1],
+        stopped.theta_dot[-1],
+        settings,
+        q_start=poly.q_a,
+        q_end=poly.q_b,
+        segment_index=int(stopped.segment[-1]) + 1,
+        engine=engine,
+        solver=solver,
+        t_a=poly.t_a,
+        t_b=poly.t_b,
+        v_start=poly.v_a,
+        v_end=poly.v_b,
+        null_motion=null_motion,
+        on_event=on_event,
+        touch=True,
+    )
 
 
 def _mode_strings(codes: np.ndarray) -> list[str]:
@@ -673,4 +751,5 @@ def concatenate_results(
         mode_sequence=modes,
         start_jumps=[j for r in parts for j in r.start_jumps],
         null_motions=[m for r in parts for m in r.null_motions],
+        polynomials=[c for r in parts for c in r.polynomials],
     )
