@@ -432,3 +432,29 @@ def test_sliding_to_rolling_is_refused_while_slipping(task, grasp):
     assert can_switch("-R-R", "-R-S", np.zeros(4))
     assert can_switch("-R-S", "-R-R", np.zeros(4))  # at rest (eq. 30) any mode may follow
     assert not can_switch("-RSS", "-R-S", np.zeros(4))  # a release: contacts never break
+
+
+def test_feasibility_at_the_moving_touch_state_matches_the_continuation(task, stopped):
+    """What the env's masks would check at the touch: (22)-(28) and eq. 32 at the moving state
+    (after each mode's inelastic touch) give the continuation's verdict at its first instant."""
+    from wag_gym.mechanics.feasibility import check_feasibility
+
+    _, stop = stopped
+    verdicts = {}
+    for mode in modes_for_contacts(stop.contacts_after):
+        thd, _ = inelastic_touch(
+            task, mode, stop.q[-1], stop.q_dot[-1], stop.theta[-1], stop.theta_dot[-1]
+        )
+        report = check_feasibility(
+            task, stop.q[-1], stop.theta[-1], mode, stop.q_dot[-1], thd, stop.q_ddot[-1],
+            forces=True,
+        )  # fmt: skip
+        c = continue_segment(task, stop, mode)
+        first_ok = c.failure is None or c.failure.time > c.t[0]
+        assert report.feasible == first_ok, str(mode)
+        if not first_ok:
+            assert report.code == int(c.failure.code), str(mode)
+        verdicts[str(mode)] = report.code
+    # the counting conditions (23) and the rank of J_A (24) leave the join rule's -RSS and 3S
+    assert {m for m, code in verdicts.items() if code == 0} == {"-RSS", "-SSS"}
+    assert {code for code in verdicts.values()} == {0, 23, 24}
