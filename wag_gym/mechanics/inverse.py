@@ -31,7 +31,8 @@ instant (its last instant, solved in the mode before the touch), the event is re
 and no mode is chosen for the new link. The caller continues the same object trajectory with
 any mode of the new contact set: ``solve_segment(task, new_mode, t_touch, t_b, theta, theta_dot,
 t_a=t_a, t_b=t_b, touch=True, ...)`` re-uses the segment polynomial on ``[t_a, t_b]`` and applies
-the inelastic touch (:func:`inelastic_touch`) at its first instant.
+the inelastic touch (:func:`inelastic_touch`) at its first instant; :func:`continue_segment` does
+this from the stopped result alone (it carries its :class:`SegmentPolynomial`).
 
 Decisions beyond the paper (modeling notes section 5): ``null_motion`` steers the null space of a
 redundant mode (:func:`~wag_gym.mechanics.instant.null_direction`), ``v_start``/``v_end`` let the
@@ -93,7 +94,8 @@ class SolverSettings:
     Attributes:
         baumgarte: Rate ``lam`` [1/s] of the constraint stabilisation ``v_dot = -2 lam v -
             lam^2 gap`` on the contact rows.
-        null_damping: Damping rate [1/s] of the null-space joint motion of a redundant mode.
+        null_damping: Damping rate [1/s] of the null-space joint motion of a redundant mode
+            toward zero, or toward the ``null_motion`` target of :func:`solve_segment`.
         slip_v_eps: Below this relative tangential speed [m/s] the sliding direction is taken
             from the previous instant or the impending slip.
         slip_a_eps: Below this relative tangential acceleration [m/s^2] the impending slip is
