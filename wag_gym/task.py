@@ -18,7 +18,7 @@ Frames and conventions (documented once, used everywhere)
   link 2), the order of the canonical mode string (see :mod:`wag_gym.modes`).
 * **Gravity** is a vector in the hand frame. The default ``(0, +9.81)`` pulls the object away
   from the palm: the palm is on top and the fingers reach down around the object, and the task
-  "lifts the object up toward the palm" (docs/modeling.md, section 2).
+  "lifts the object up toward the palm" (docs/modeling.md §2).
 """
 
 from __future__ import annotations

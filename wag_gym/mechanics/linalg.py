@@ -1,6 +1,6 @@
 """Small dense linear algebra for the compiled inner loop (matrices of size <= 7).
 
-numpy's per-call overhead dominates on 4x4 arrays (docs/modeling.md, section 5), so the inner
+numpy's per-call overhead dominates on 4x4 arrays (docs/modeling.md §5), so the inner
 loop uses these scalar kernels instead; the reference path of :mod:`wag_gym.mechanics.inverse`
 uses numpy and qpsolvers, and the tests check that both agree.
 """
