@@ -267,7 +267,7 @@ def _train(args: argparse.Namespace) -> Path:
         **args.config_dict,
     }
 
-    # 1. Seeding and threads: one torch thread in the learner (workers: agents.common.make_env).
+    # 1. Seeding and threads: one torch thread in the learner (workers: agents.envs.make_env).
     torch.set_num_threads(1)
     set_random_seed(args.seed)
 
