@@ -1,10 +1,11 @@
 """Every failure code the project emits, in one enum.
 
 The codes 22-28 are the paper's feasibility conditions (eq. 22-28); 101-110 are failures of the
-inverse problem (section 4.3) found by the mechanics core; 111-113 are the environment's own
-(torque limit, PyBullet execution, goal missed). ``info["failure_code"]`` of the environment, the
-``code`` of :class:`~wag_gym.mechanics.inverse.Failure` and the verdicts of the compiled kernels
-are all members (or their integer values) of :class:`FailureCode`.
+inverse problem (section 4.3) found by the mechanics core; 111-114 are the environment's own
+(torque limit, PyBullet execution, goal missed, a switch refused on the move).
+``info["failure_code"]`` of the environment, the ``code`` of
+:class:`~wag_gym.mechanics.inverse.Failure` and the verdicts of the compiled kernels are all
+members (or their integer values) of :class:`FailureCode`.
 
 >>> FailureCode(103).describe()
 'outside the friction pyramid (eq. 4)'
@@ -42,6 +43,7 @@ class FailureCode(IntEnum):
     TORQUE_LIMIT = 111
     PYBULLET_EXECUTION = 112
     GOAL_MISSED = 113
+    SWITCH_REFUSED = 114
 
     def describe(self) -> str:
         """The human-readable description of the code."""
@@ -69,6 +71,8 @@ _DESCRIPTIONS = {
     FailureCode.TORQUE_LIMIT: "a planned torque exceeds the torque limit",
     FailureCode.PYBULLET_EXECUTION: "PyBullet execution failed (lost contact or drift)",
     FailureCode.GOAL_MISSED: "goal pose missed beyond goal_tolerance",
+    FailureCode.SWITCH_REFUSED: "switch refused: S->R while the contact slips (the slip must stop "
+    "first)",
 }
 
 

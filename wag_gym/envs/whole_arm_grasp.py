@@ -20,15 +20,23 @@ from wag_gym.mechanics.feasibility import (
     mode_matrices,
 )
 from wag_gym.mechanics.instant import counting_condition
-from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
+from wag_gym.mechanics.inverse import (
+    PlanResult,
+    SegmentPolynomial,
+    SolverSettings,
+    inelastic_touch,
+    solve_segment,
+    switch_refusal,
+)
 from wag_gym.modes import N_MODES, ContactMode, decode_mode, is_canonical
 from wag_gym.task import DEFAULT_TASK, TaskParams
-from wag_gym.trajectory import nominal_pose
+from wag_gym.trajectory import nominal_pose, switch_velocities
 
 __all__ = ["WholeArmGraspEnv", "Segment"]
 
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random")
+_EVENT_RULES = ("join", "decide")
 #: Why ``step`` refuses, by the env's status (``"running"``: it steps).
 _NOT_RUNNING = {
     "new": "step() called before reset(); call reset() first",
@@ -222,7 +230,15 @@ class WholeArmGraspEnv(gym.Env):
         execution_settings=None,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 360),
+        event_rule: str = "join",
+        redundancy: bool = False,
+        switch_on_move: bool = False,
     ):
+        if not isinstance(event_rule, str) or event_rule not in _EVENT_RULES:
+            raise ValueError(f"event_rule must be 'join' or 'decide', got {event_rule!r}")
+        for name, flag in (("redundancy", redundancy), ("switch_on_move", switch_on_move)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
         if task_family not in _TASK_FAMILIES:
             raise ValueError(f"task_family must be 'default' or 'random', got {task_family!r}")
         if task is not None and not isinstance(task, TaskParams):
@@ -258,6 +274,9 @@ class WholeArmGraspEnv(gym.Env):
         )
         self.goal_tolerance = _check_tolerance(goal_tolerance)
         self.mask_forces = bool(mask_forces)
+        self.event_rule = event_rule
+        self.redundancy = bool(redundancy)
+        self.switch_on_move = bool(switch_on_move)
         self.solver_settings = solver_settings or SolverSettings()
         self.execution_settings = execution_settings
         self.render_mode = render_mode
@@ -267,9 +286,15 @@ class WholeArmGraspEnv(gym.Env):
         )
         self._window = HumanWindow(self.metadata["render_fps"])
 
-        self.action_space = spaces.Tuple(
-            (spaces.Discrete(N_MODES), spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32))
-        )
+        if self.redundancy:  # (switching fraction, null_motion)
+            params = spaces.Box(
+                np.array([0.0, -1.0], np.float32),
+                np.array([1.0, 1.0], np.float32),
+                dtype=np.float32,
+            )
+        else:
+            params = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
+        self.action_space = spaces.Tuple((spaces.Discrete(N_MODES), params))
         low, high = self._obs_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
 
@@ -313,17 +338,19 @@ class WholeArmGraspEnv(gym.Env):
         """
         if self._status != "running":
             raise RuntimeError(_NOT_RUNNING[self._status])
-        index, frac = self.decode(action)
-        mode = decode_mode(index, self.mode.contacts)
+        index, frac, null_motion = self.decode_params(action)
+        mode = decode_mode(index, self.contacts)
         t_next = self._next_time(frac)
-        info = self._info(mode=str(mode), switch_time=t_next)
-        plan, failure, code = self._plan_segment(mode, t_next, info)
+        info = self._info(mode=str(mode), switch_time=t_next, null_motion=null_motion)
+        plan, failure, code = self._plan_segment(mode, t_next, null_motion, info)
         outcome = None
         if not failure:
             outcome = self._physics.run(plan)
             info.update(outcome.info)
             failure, code = outcome.failure, outcome.code
             self._advance(plan, outcome, t_next)
+            if self._touch is not None:
+                info["touch"] = self._touch_text()
         self.decisions += 1
         cost = outcome.cost if outcome is not None else 0.0
         penalty = self.failure_penalty if failure else 0.0
@@ -357,6 +384,12 @@ class WholeArmGraspEnv(gym.Env):
     def action_masks(self) -> np.ndarray:
         """Mode indices that satisfy (22)-(28) at the current state with the contacts present.
 
+        At a moving state (after a stopping touch with ``event_rule="decide"``, or at an
+        interior switch with ``switch_on_move=True``) each mode is checked at the object's
+        velocity and acceleration there, after its own inelastic touch when a link has just
+        touched, and a switch that :func:`~wag_gym.mechanics.inverse.can_switch` refuses (S->R
+        of a link that slips) is masked out: the same verdict as :meth:`step`'s check.
+
         Only canonical indices (bits of links not in contact clear) are marked, so each mode has
         one valid index. When no mode is feasible (the episode will fail whatever is chosen),
         the canonical modes that pass the counting conditions (22)-(23) are marked instead, so
@@ -367,11 +400,14 @@ class WholeArmGraspEnv(gym.Env):
         Returns:
             Boolean array of shape (16,).
         """
-        canon, counted, codes = _candidates(self.mode.contacts)
+        canon, counted, codes = _candidates(self.contacts)
         mask = np.zeros(N_MODES, dtype=bool)
-        if len(counted):
+        if len(counted) and not self._moving:
             verdicts, _, _ = check_feasibility_batch(modes=codes, **self._check_args())
             mask[counted] = verdicts == 0
+        elif len(counted):  # a moving state: per mode (its own inelastic touch, switch rule)
+            for i in counted:
+                mask[i] = self._mode_refusal(decode_mode(int(i), self.contacts))[1] == 0
         if not mask.any():
             mask[counted if len(counted) else canon] = True
         return mask
@@ -423,28 +459,48 @@ class WholeArmGraspEnv(gym.Env):
         """``(mode index, switching fraction)`` of a native action; ValueError for an invalid one.
 
         The mode index is an integer in ``0..15``; the fraction a real number in [0, 1], given
-        as an array of shape (1,) (any float dtype) or as a plain number.
+        as an array of shape (1,) (any float dtype) or as a plain number. With
+        ``redundancy=True`` the parameters may also be ``(fraction, null_motion)`` (shape (2,),
+        ``null_motion`` in [-1, 1]; :meth:`decode_params` returns it).
         """
+        index, frac, _ = self.decode_params(action)
+        return index, frac
+
+    def decode_params(self, action) -> tuple[int, float, float]:
+        """``(mode index, switching fraction, null_motion)`` of a native action.
+
+        ``null_motion`` is 0 unless ``redundancy=True`` and the action gives it (a fraction
+        alone means 0, so the policies of the plain env act on it unchanged).
+
+        Raises:
+            ValueError: for an action that is not in the action space.
+        """
+        sizes = (1, 2) if self.redundancy else (1,)
         try:
-            index, frac = action
+            index, params = action
             index = np.asarray(index)
-            frac = np.asarray(frac, dtype=float).reshape(-1)
+            params = np.asarray(params, dtype=float).reshape(-1)
             ok = (
                 index.shape == ()
                 and np.issubdtype(index.dtype, np.integer)
                 and 0 <= int(index) < N_MODES
-                and frac.shape == (1,)
-                and 0.0 <= frac[0] <= 1.0
+                and params.shape[0] in sizes
+                and 0.0 <= params[0] <= 1.0
+                and (params.shape[0] == 1 or -1.0 <= params[1] <= 1.0)
             )
         except (TypeError, ValueError):
             ok = False
         if not ok:
+            what = (
+                "(fraction in [0, 1], null_motion in [-1, 1]) as an array of shape (2,)"
+                if self.redundancy
+                else "switching fraction in [0, 1] as an array of shape (1,)"
+            )
             raise ValueError(
                 f"invalid action {action!r}: expected an element of {self.action_space} (mode "
-                f"index in 0..{N_MODES - 1}, switching fraction in [0, 1] as an array of shape "
-                f"(1,) of any float dtype)"
+                f"index in 0..{N_MODES - 1}, {what} of any float dtype)"
             )
-        return int(index), float(frac[0])
+        return int(index), float(params[0]), float(params[1]) if len(params) == 2 else 0.0
 
     def fraction_for(self, t_next: float) -> float:
         """The switching fraction ``u`` that gives the next switching time ``t_next``.
@@ -463,16 +519,28 @@ class WholeArmGraspEnv(gym.Env):
 
     # ------------------------------------------------------------------ the pipeline
     def _plan_segment(
-        self, mode: ContactMode, t_next: float, info: dict
+        self, mode: ContactMode, t_next: float, null_motion: float, info: dict
     ) -> tuple[PlanResult | None, str, FailureCode]:
         """Check the mode at ``t_j`` ((22)-(28), eq. 32), solve the segment, test the torques."""
-        report = check_feasibility(mode=mode, **self._check_args())
-        if not report.feasible:
-            return (
-                None,
-                f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}",
-                (FailureCode(report.code)),
+        failure, code = self._mode_refusal(mode)
+        if failure:
+            return None, failure, code
+        kwargs: dict = {}
+        if self._touch is not None:  # continue the stopped segment's polynomial from the touch
+            poly = self._poly
+            kwargs.update(
+                q_start=poly.q_a, q_end=poly.q_b, t_a=poly.t_a, t_b=poly.t_b,
+                v_start=poly.v_a, v_end=poly.v_b, touch=True,
+            )  # fmt: skip
+        elif self.switch_on_move:
+            v_a, v_b = switch_velocities(
+                self.task.q_start, self.task.q_goal, self.task.t_goal, self.t, t_next
             )
+            kwargs.update(v_start=v_a, v_end=v_b)
+        if self.redundancy:
+            kwargs["null_motion"] = null_motion
+        if self._may_stop(t_next):
+            kwargs["on_event"] = "stop"
         plan = solve_segment(
             self.task,
             mode,
@@ -482,10 +550,13 @@ class WholeArmGraspEnv(gym.Env):
             self.theta_dot,
             self.solver_settings,
             segment_index=len(self.segments),
+            **kwargs,
         )
         info["planned_cost"] = plan.cost
         info["contact_events"] = tuple(
-            f"t={e.time:.3f} link {e.link} joined {e.joined_as} -> {e.mode_after}"
+            f"t={e.time:.3f} link {e.link} touched: the segment stops, contacts {e.contacts_after}"
+            if e.ends_segment
+            else f"t={e.time:.3f} link {e.link} joined {e.joined_as} -> {e.mode_after}"
             for e in plan.events
         )
         if not plan.feasible:
@@ -501,17 +572,95 @@ class WholeArmGraspEnv(gym.Env):
             )
         return plan, "", FailureCode.NONE
 
+    def _mode_refusal(self, mode: ContactMode) -> tuple[str, FailureCode]:
+        """Why ``mode`` cannot start now (``("", NONE)`` if it can): (22)-(28) and eq. 32 at the
+        current state (moving: after the mode's inelastic touch), then the switch rule."""
+        if not self._moving:
+            report = check_feasibility(mode=mode, **self._check_args())
+        else:
+            q, q_dot, q_ddot = self._object_state()
+            theta_dot = self.theta_dot
+            if self._touch is not None:
+                theta_dot, _ = inelastic_touch(self.task, mode, q, q_dot, self.theta, theta_dot)
+            report = check_feasibility(
+                self.task, q, self.theta, mode, q_dot, theta_dot, q_ddot,
+                settings=self.solver_settings, forces=self.mask_forces,
+            )  # fmt: skip
+        if not report.feasible:
+            return (
+                f"mode {mode} infeasible at t={self.t:.3f}: {report.condition}",
+                FailureCode(report.code),
+            )
+        if self._moving:
+            why = switch_refusal(self.mode, mode, self._end_slip)
+            if why is not None:
+                return (
+                    f"switch {self.mode} -> {mode} refused at t={self.t:.3f}: {why}",
+                    FailureCode.SWITCH_REFUSED,
+                )
+        return "", FailureCode.NONE
+
+    def _may_stop(self, t_next: float) -> bool:
+        """Whether the segment ends at a touch (``event_rule="decide"``): only when a decision is
+        left for its continuation and, if that ends before ``t_goal``, one more after it."""
+        if self.event_rule != "decide":
+            return False
+        left = self.max_decisions - self.decisions - 1
+        return left >= (1 if t_next >= self.task.t_goal else 2)
+
     def _advance(self, plan: PlanResult, outcome: SegmentOutcome, t_next: float) -> None:
         """Book the executed segment: the plan's hand state and mode, the measured world."""
         self.segments.append(Segment(plan, outcome.execution))
         self.q_measured = outcome.q
         self.theta_measured = outcome.theta
         self.theta_dot_measured = outcome.theta_dot
-        self.t = t_next
         self.theta = plan.theta[-1].copy()
         self.theta_dot = plan.theta_dot[-1].copy()
         self.mode = ContactMode(plan.modes[-1])
+        self._end_slip = np.nan_to_num(plan.slip_velocity[-1])
+        if plan.stopped:  # the touch time, the object moving on the segment's polynomial
+            self.t = float(plan.t[-1])
+            self._touch = plan.stop_events
+            self._poly = plan.polynomials[-1]
+            self._contacts_after = plan.contacts_after
+        else:
+            self.t = t_next
+            self._touch = None
+            self._poly = None
+            self._contacts_after = ()
         self._update_contact_positions()
+
+    # ------------------------------------------------------------------ the moving state
+    @property
+    def contacts(self) -> tuple[int, ...]:
+        """The links in contact now: the mode's, plus a link that has just touched (its mode is
+        the next decision, ``event_rule="decide"``)."""
+        return self._contacts_after if self._touch is not None else self.mode.contacts
+
+    @property
+    def _moving(self) -> bool:
+        return self._touch is not None or (
+            self.switch_on_move and 1e-12 * self.task.t_goal < self.t < self.task.t_goal
+        )
+
+    def _object_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The model object's ``(q, q_dot, q_ddot)`` now: on the stopped segment's polynomial
+        after a touch, on the nominal line (with its velocity on the move) at a switch."""
+        if self._touch is not None:
+            return self._poly.state(self.t)
+        q_dot = np.zeros(3)
+        if self._moving:
+            q_dot, _ = switch_velocities(
+                self.task.q_start, self.task.q_goal, self.task.t_goal, self.t, self.task.t_goal
+            )
+        return self.q_nominal, q_dot, np.zeros(3)
+
+    def _touch_text(self) -> str:
+        links = ", ".join(str(e.link) for e in self._touch)
+        return (
+            f"t={self.t:.3f} link {links} touched; contacts now {list(self._contacts_after)}: "
+            f"the next decision chooses their mode and continues to t={self._poly.t_b:.3f}"
+        )
 
     def _at_goal(self) -> bool:
         err = np.asarray(self.task.q_goal) - self.q_measured
@@ -582,6 +731,10 @@ class WholeArmGraspEnv(gym.Env):
         self.contact_positions = np.zeros(4)
         self.episode_cost = 0.0
         self.segments: list[Segment] = []
+        self._touch = None  # the stopping touch's events, when the next decision continues
+        self._poly: SegmentPolynomial | None = None
+        self._contacts_after: tuple[int, ...] = ()
+        self._end_slip = np.zeros(4)
 
     def _check_args(self) -> dict:
         """Arguments of the feasibility checks at the current switching time (object at rest)."""
@@ -595,6 +748,8 @@ class WholeArmGraspEnv(gym.Env):
         }
 
     def _next_time(self, frac: float) -> float:
+        if self._touch is not None:  # a continuation keeps the stopped segment's end
+            return float(self._poly.t_b)
         t, T, dmin = self.t, self.task.t_goal, self.min_segment
         t_next = t + dmin + frac * max(T - t - dmin, 0.0)
         if T - t_next < dmin or self.decisions + 1 >= self.max_decisions:
@@ -602,12 +757,14 @@ class WholeArmGraspEnv(gym.Env):
         return float(min(t_next, T))
 
     def _update_contact_positions(self) -> None:
-        mm = mode_matrices(
-            self.task, self.q_nominal, self.theta, self.mode, settings=self.solver_settings
-        )
+        mode, q = self.mode, self.q_nominal
+        if self._touch is not None:  # the new link's position (its mode is not chosen yet)
+            mode = ContactMode("".join("R" if k in self.contacts else "-" for k in range(4)))
+            q = self._poly.state(self.t)[0]
+        mm = mode_matrices(self.task, q, self.theta, mode, settings=self.solver_settings)
         self.contact_positions = np.array(
             [
-                mm.contact_positions[k] / self.task.link_length if self.mode.text[k] != "-" else 0.0
+                mm.contact_positions[k] / self.task.link_length if mode.text[k] != "-" else 0.0
                 for k in range(4)
             ]
         )
@@ -627,7 +784,7 @@ class WholeArmGraspEnv(gym.Env):
                 goal - q,
                 wrapped,
                 self.theta_dot_measured,
-                [c != "-" for c in self.mode.text],
+                [k in self.contacts for k in range(4)],
                 np.clip(self.contact_positions, 0.0, 1.0),
                 onehot.ravel(),
                 [self.decisions / self.max_decisions],
@@ -656,6 +813,8 @@ class WholeArmGraspEnv(gym.Env):
             "contact_events": (),
             "new_contacts_measured": (),
             "is_success": False,
+            "touch": "",
+            "null_motion": 0.0,
         }
         info.update(overrides)
         return info
