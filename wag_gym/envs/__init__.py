@@ -10,7 +10,15 @@ id                                      action space
 ``WholeArmGraspRandom-v0``              native, randomized task family
 ``WholeArmGraspRandomBox-v0``           Box encoding, randomized task family
 ``WholeArmGraspRandomDiscrete-v0``      Discrete encoding, randomized task family
+``WholeArmGraspDexterous-v0``           native ``Tuple(Discrete(16), Box([0, -1], [1, 1]))``
+``WholeArmGraspDexterousBox-v0``        ``Box(-1, 1, (18,))``
+``WholeArmGraspDexterousDiscrete-v0``   ``Discrete(240)`` (mode x 5 bins x null levels -.5/0/.5)
 ======================================  =====================================================
+
+**Experimental:** the three ``Dexterous`` ids are the randomized task family with the decisions
+of issue 14 switched on (``event_rule="decide"``, ``redundancy=True``, ``switch_on_move=True``)
+and are registered for the dexterous tier. Their task family is still today's randomized one
+(the dexterous family comes later), and their behaviour may change until it lands.
 
 Every id accepts the keyword arguments of :class:`WholeArmGraspEnv` (``physics="model"`` for the
 analytic-only variant, ``render_mode``, ...); the encoded ids are the native env inside an
@@ -50,6 +58,12 @@ _ENTRY = {
     "discrete": "wag_gym.envs.encodings:make_discrete_env",
     "param": "wag_gym.envs.encodings:make_parameterized_env",
 }
+_DEXTEROUS = {
+    "task_family": "random",
+    "event_rule": "decide",
+    "redundancy": True,
+    "switch_on_move": True,
+}
 _IDS = {
     "WholeArmGrasp-v0": ("native", {}),
     "WholeArmGraspBox-v0": ("box", {}),
@@ -58,6 +72,13 @@ _IDS = {
     "WholeArmGraspRandom-v0": ("native", {"task_family": "random"}),
     "WholeArmGraspRandomBox-v0": ("box", {"task_family": "random"}),
     "WholeArmGraspRandomDiscrete-v0": ("discrete", {"task_family": "random"}),
+    # experimental (see the module docstring): the decisions of issue 14 on
+    "WholeArmGraspDexterous-v0": ("native", _DEXTEROUS),
+    "WholeArmGraspDexterousBox-v0": ("box", _DEXTEROUS),
+    "WholeArmGraspDexterousDiscrete-v0": (
+        "discrete",
+        {**_DEXTEROUS, "null_levels": (-0.5, 0.0, 0.5)},
+    ),
 }
 ENV_IDS = tuple(_IDS)
 

@@ -17,12 +17,21 @@ registered ones or a user's own::
 * :class:`ParameterizedActions` - ``Tuple(Discrete(16), Tuple(Box(0, 1, (1,)) x 16))``: a mode
   and one switching fraction per mode, the form P-DQN / MP-DQN agents use.
 
+With ``redundancy=True`` on the native env each encoding also carries the ``null_motion``
+decision in [-1, 1]: the Box gets an 18th entry (``null_motion`` as given, clipped), the
+Discrete one ``L = len(null_levels)`` levels per time bin (``Discrete(16 K L)``, index
+``(m K + j) L + l``; the default ``null_levels=(0.0,)`` keeps today's ``16 K`` indices), the
+parameterized one a ``Box([0, -1], [1, 1])`` per mode. The wrappers read ``redundancy`` from
+``env.unwrapped``.
+
 The decoders are also plain functions (:func:`decode_box`, :func:`decode_discrete`), which a
 trained agent uses to act on the native env whatever id it was trained on. The ``make_*``
 factories are the registered ids' entry points.
 """
 
 from __future__ import annotations
+
+import math
 
 import gymnasium as gym
 import numpy as np
@@ -38,53 +47,98 @@ __all__ = [
     "decode_box",
     "decode_discrete",
     "native_action_of",
+    "check_null_levels",
     "make_box_env",
     "make_discrete_env",
     "make_parameterized_env",
 ]
 
 
-def native_action_of(mode: int, frac: float) -> tuple[int, np.ndarray]:
-    """The native action ``(mode, np.array([frac]))``, the fraction clipped to [0, 1]."""
-    return int(mode), np.array([min(max(float(frac), 0.0), 1.0)])
+def native_action_of(
+    mode: int, frac: float, null_motion: float | None = None
+) -> tuple[int, np.ndarray]:
+    """The native action ``(mode, np.array([frac]))``, the fraction clipped to [0, 1]; with
+    ``null_motion`` (``redundancy=True``) ``(mode, np.array([frac, null_motion]))``, it clipped
+    to [-1, 1]."""
+    frac = min(max(float(frac), 0.0), 1.0)
+    if null_motion is None:
+        return int(mode), np.array([frac])
+    return int(mode), np.array([frac, min(max(float(null_motion), -1.0), 1.0)])
 
 
-def decode_box(action, masks: np.ndarray | None = None) -> tuple[int, float]:
-    """``(mode index, fraction)`` of a Box action; the argmax over ``masks`` when given.
+def check_null_levels(null_levels) -> tuple[float, ...]:
+    """The Discrete encoding's ``null_motion`` levels: distinct finite numbers in [-1, 1].
 
     Raises:
-        ValueError: for an action that is not a finite array of shape (17,).
+        ValueError: for anything else (an empty set, a duplicate, a value out of range).
     """
-    a = np.asarray(action, dtype=np.float64) if not isinstance(action, str) else None
-    if a is None or a.shape != (N_MODES + 1,) or not np.all(np.isfinite(a)):
+    try:
+        levels = tuple(float(v) for v in null_levels)
+        ok = (
+            len(levels) >= 1
+            and not any(isinstance(v, (bool, np.bool_)) for v in null_levels)
+            and all(math.isfinite(v) and -1.0 <= v <= 1.0 for v in levels)
+            and len(set(levels)) == len(levels)
+        )
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
         raise ValueError(
-            f"invalid action {action!r}: expected a finite array of shape ({N_MODES + 1},) in "
-            f"[-1, 1] (16 mode scores, then the switching fraction)"
+            f"null_levels must be distinct numbers in [-1, 1] (at least one), got {null_levels!r}"
+        )
+    return levels
+
+
+def decode_box(action, masks: np.ndarray | None = None, redundancy: bool = False):
+    """``(mode index, fraction)`` of a Box action; the argmax over ``masks`` when given.
+
+    With ``redundancy=True`` the action has an 18th entry and the result is
+    ``(mode index, fraction, null_motion)``.
+
+    Raises:
+        ValueError: for an action that is not a finite array of shape (17,) (or (18,)).
+    """
+    n = N_MODES + (2 if redundancy else 1)
+    a = np.asarray(action, dtype=np.float64) if not isinstance(action, str) else None
+    if a is None or a.shape != (n,) or not np.all(np.isfinite(a)):
+        extra = ", then null_motion" if redundancy else ""
+        raise ValueError(
+            f"invalid action {action!r}: expected a finite array of shape ({n},) in "
+            f"[-1, 1] (16 mode scores, then the switching fraction{extra})"
         )
     scores = np.clip(a[:N_MODES], -1.0, 1.0)
     if masks is not None:
         scores = np.where(masks, scores, -np.inf)
-    return int(np.argmax(scores)), (float(np.clip(a[N_MODES], -1, 1)) + 1.0) / 2.0
+    mode, frac = int(np.argmax(scores)), (float(np.clip(a[N_MODES], -1, 1)) + 1.0) / 2.0
+    if redundancy:
+        return mode, frac, float(np.clip(a[N_MODES + 1], -1.0, 1.0))
+    return mode, frac
 
 
-def decode_discrete(action, bins: int) -> tuple[int, float]:
+def decode_discrete(action, bins: int, null_levels: tuple[float, ...] | None = None):
     """``(mode index, fraction)`` of a discrete index ``m K + j``.
 
+    With ``null_levels`` (``L`` levels) the index is ``(m K + j) L + l`` and the result is
+    ``(mode index, fraction, null_levels[l])``.
+
     Raises:
-        ValueError: for an index that is not an integer in ``[0, 16 K)``.
+        ValueError: for an index that is not an integer in ``[0, 16 K)`` (``[0, 16 K L)``).
     """
+    n_levels = 1 if null_levels is None else len(null_levels)
+    size = N_MODES * bins * n_levels
     if isinstance(action, np.ndarray) and action.shape == ():
         action = action.item()
     if (
         isinstance(action, (bool, np.bool_))
         or not isinstance(action, (int, np.integer))
-        or not 0 <= int(action) < N_MODES * bins
+        or not 0 <= int(action) < size
     ):
-        raise ValueError(
-            f"invalid action {action!r}: expected an integer in Discrete({N_MODES * bins})"
-        )
-    mode, j = divmod(int(action), bins)
-    return mode, j / (bins - 1)
+        raise ValueError(f"invalid action {action!r}: expected an integer in Discrete({size})")
+    index, level = divmod(int(action), n_levels)
+    mode, j = divmod(index, bins)
+    if null_levels is None:
+        return mode, j / (bins - 1)
+    return mode, j / (bins - 1), float(null_levels[level])
 
 
 class BoxActions(gym.ActionWrapper):
@@ -98,12 +152,14 @@ class BoxActions(gym.ActionWrapper):
     def __init__(self, env: gym.Env, masked_decoding: bool = True):
         super().__init__(env)
         self.masked_decoding = bool(masked_decoding)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(N_MODES + 1,), dtype=np.float32)
+        self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
+        n = N_MODES + (2 if self.redundancy else 1)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
 
     def action(self, action) -> tuple[int, np.ndarray]:
         """The native action of a Box action (raises ValueError for an invalid one)."""
         masks = self.unwrapped.action_masks() if self.masked_decoding else None
-        return native_action_of(*decode_box(action, masks))
+        return native_action_of(*decode_box(action, masks, self.redundancy))
 
 
 class DiscreteActions(gym.ActionWrapper):
@@ -112,22 +168,32 @@ class DiscreteActions(gym.ActionWrapper):
     Args:
         env: A WholeArmGrasp environment (native actions).
         bins: Number ``K >= 2`` of switching-fraction bins ``j / (K - 1)``.
+        null_levels: The ``null_motion`` levels per bin (``redundancy=True`` only; the default
+            ``(0.0,)`` keeps ``Discrete(16 K)``).
     """
 
-    def __init__(self, env: gym.Env, bins: int = 5):
+    def __init__(self, env: gym.Env, bins: int = 5, null_levels=(0.0,)):
         if isinstance(bins, bool) or not isinstance(bins, int) or bins < 2:
             raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
+        levels = check_null_levels(null_levels)
+        self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
+        if levels != (0.0,) and not self.redundancy:
+            raise ValueError(f"null_levels={null_levels!r} needs an env with redundancy=True")
         super().__init__(env)
         self.bins = bins
-        self.action_space = spaces.Discrete(N_MODES * bins)
+        self.null_levels = levels
+        self.action_space = spaces.Discrete(N_MODES * bins * len(levels))
 
     def action(self, action) -> tuple[int, np.ndarray]:
         """The native action of a discrete index (raises ValueError for an invalid one)."""
-        return native_action_of(*decode_discrete(action, self.bins))
+        if not self.redundancy:
+            return native_action_of(*decode_discrete(action, self.bins))
+        return native_action_of(*decode_discrete(action, self.bins, self.null_levels))
 
     def action_masks(self) -> np.ndarray:
-        """The native masks repeated for every switching-time bin, shape (16 K,)."""
-        return np.repeat(self.unwrapped.action_masks(), self.bins)
+        """The native masks repeated for every switching-time bin (and null level), shape
+        (16 K L,)."""
+        return np.repeat(self.unwrapped.action_masks(), self.bins * len(self.null_levels))
 
 
 class ParameterizedActions(gym.ActionWrapper):
@@ -135,7 +201,14 @@ class ParameterizedActions(gym.ActionWrapper):
 
     def __init__(self, env: gym.Env):
         super().__init__(env)
+        self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
         box = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
+        if self.redundancy:  # (fraction, null_motion) per mode
+            box = spaces.Box(
+                np.array([0.0, -1.0], np.float32),
+                np.array([1.0, 1.0], np.float32),
+                dtype=np.float32,
+            )
         self.action_space = spaces.Tuple((spaces.Discrete(N_MODES), spaces.Tuple((box,) * N_MODES)))
 
     def action(self, action) -> tuple[int, np.ndarray]:
@@ -149,7 +222,8 @@ class ParameterizedActions(gym.ActionWrapper):
                 f"invalid action {action!r}: expected an element of {self.action_space}"
             )
         mode = int(action[0])
-        return native_action_of(mode, float(np.asarray(action[1][mode]).reshape(-1)[0]))
+        params = np.asarray(action[1][mode], dtype=float).reshape(-1)
+        return native_action_of(mode, *params)
 
 
 def make_box_env(masked_decoding: bool = True, **kwargs) -> BoxActions:
@@ -157,11 +231,14 @@ def make_box_env(masked_decoding: bool = True, **kwargs) -> BoxActions:
     return BoxActions(WholeArmGraspEnv(**kwargs), masked_decoding=masked_decoding)
 
 
-def make_discrete_env(bins: int = 5, **kwargs) -> DiscreteActions:
+def make_discrete_env(bins: int = 5, null_levels=(0.0,), **kwargs) -> DiscreteActions:
     """``DiscreteActions(WholeArmGraspEnv(**kwargs))``: the entry point of the Discrete ids."""
     if isinstance(bins, bool) or not isinstance(bins, int) or bins < 2:
         raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
-    return DiscreteActions(WholeArmGraspEnv(**kwargs), bins=bins)
+    levels = check_null_levels(null_levels)
+    if levels != (0.0,) and not kwargs.get("redundancy", False):
+        raise ValueError(f"null_levels={null_levels!r} needs redundancy=True")
+    return DiscreteActions(WholeArmGraspEnv(**kwargs), bins=bins, null_levels=levels)
 
 
 def make_parameterized_env(**kwargs) -> ParameterizedActions:
