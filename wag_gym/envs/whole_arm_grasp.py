@@ -112,8 +112,29 @@ class WholeArmGraspEnv(gym.Env):
     joint motion, contact forces, joint torques) and, by default, **executes it in PyBullet**
     with the planned torques as feedforward plus PD tracking of the planned joint trajectory
     (:mod:`wag_gym.sim.executor`). Links that touch the object during a segment join the mode
-    ("contacts never break"). ``step`` reads decode -> check -> plan -> run -> bookkeeping; the
-    run is the physics backend's (:mod:`wag_gym.envs.physics`).
+    ("contacts never break"); with ``event_rule="decide"`` the touch is a decision instead (see
+    *Contact events as decisions* below). ``step`` reads decode -> check -> plan -> run ->
+    bookkeeping; the run is the physics backend's (:mod:`wag_gym.envs.physics`).
+
+    **Contact events as decisions** (``event_rule="decide"``, issue 14). A segment ends at the
+    instant a free link touches the object (``solve_segment(..., on_event="stop")``): the env's
+    time becomes the touch time (not the requested switching time) and the object is moving
+    along the segment's polynomial. ``info["touch"]`` and ``info["contact_events"]`` report it.
+    The next decision chooses *any* mode of the new contact set (the masks list those that pass
+    (22)-(28), and eq. 32 with ``mask_forces``, at the moving state after their inelastic
+    touch) and **continues the same object polynomial to its end**, the switching time chosen
+    before the touch: the switching fraction of that decision chooses nothing (it is ignored).
+    The continuation is a decision (it counts toward ``max_decisions``). A segment keeps today's
+    join rule when no decision would be left for its continuation (and, if that ended before
+    ``t_goal``, for one more), so episodes still end at ``t_goal`` within ``max_decisions``.
+
+    **Switching on the move** (``switch_on_move=True``, issue 14): the object keeps the nominal
+    line's velocity at every interior switch (the quintic Hermite of
+    :func:`~wag_gym.trajectory.switch_velocities`; at rest at 0 and ``t_goal``), instead of
+    stopping there (eq. 30). R->S is allowed in motion; S->R of a link that still slips is
+    refused (:func:`~wag_gym.mechanics.inverse.can_switch`): masked out, and if chosen the
+    episode fails with ``FailureCode.SWITCH_REFUSED`` and the link and slip speed named. At a
+    touch (which is also a moving state) the same rule applies to the links already in contact.
 
     ## Action Space
     ``Tuple((Discrete(16), Box(0, 1, (1,), float32)))``:
@@ -123,7 +144,18 @@ class WholeArmGraspEnv(gym.Env):
     * the switching fraction ``u``: the next switching time is
       ``t_next = t + min_segment + u (t_goal - t - min_segment)``; when fewer than
       ``min_segment`` seconds would remain after it, or at the ``max_decisions``-th decision,
-      the segment runs to ``t_goal`` (final-segment rule).
+      the segment runs to ``t_goal`` (final-segment rule). Right after a stopping touch
+      (``event_rule="decide"``) ``u`` is ignored: the continuation ends at the stopped
+      segment's switching time.
+
+    With ``redundancy=True`` the parameters are ``Box([0, -1], [1, 1], (2,), float32)``:
+    ``(u, null_motion)``. ``null_motion`` (dimensionless, in [-1, 1]) steers the
+    one-dimensional null space of ``J_A`` of a redundant mode (RS, 3S): the null-space joint
+    velocity is damped toward ``null_motion * NULL_SPEED * n`` (``NULL_SPEED = 1 rad/s``, ``n``
+    the unit null vector signed so that positive slides the sliding contact toward its link's
+    tip, negative toward the joint; docs/modeling.md section 5). 0 is today's minimum-norm
+    solution bit for bit, and the parameter is a no-op for modes with four rows (RR, 2SR, 4S).
+    A fraction alone (shape (1,)) means ``null_motion = 0``.
 
     :meth:`action_masks` gives the mode indices that satisfy (22)-(28) at the current state with
     the contacts present (canonical indices only) and, with ``mask_forces=True`` (default), whose
@@ -138,7 +170,8 @@ class WholeArmGraspEnv(gym.Env):
     the space, a float64 array or a plain number); it is used as given.
 
     ## Observation Space
-    ``Box(float32, shape (37,))`` with finite bounds; values are clipped to them:
+    ``Box(float32, shape (37,))`` with finite bounds; values are clipped to them (right after a
+    stopping touch, the new link is in contact (16-19, 20-23) with no mode yet (24-35: none)):
 
     ======  ===================================================================  =============
     index   field                                                                bounds
@@ -174,7 +207,8 @@ class WholeArmGraspEnv(gym.Env):
     ## Episode End
     *Termination*: the segment reached ``t_goal`` (success when the object is within
     ``goal_tolerance`` = (5 mm, 1 deg) of the goal pose: ``info["is_success"]``), or a failure:
-    the chosen mode violates (22)-(28) at ``t_j`` or along the segment (or the inverse problem
+    the chosen mode violates (22)-(28) at ``t_j`` or along the segment, a switch on the move is
+    refused (``switch_on_move=True``), or the inverse problem
     fails: QP infeasible, contact past a link end, ...), a planned torque exceeds
     ``torque_limit``, PyBullet loses a contact of the mode, or the object drifts from the plan by
     more than the executor's tolerance (10 mm, 5 deg). *Truncation* never happens: the decision
@@ -190,7 +224,8 @@ class WholeArmGraspEnv(gym.Env):
     ``gym.make("WholeArmGrasp-v0", physics="pybullet", task=None, task_family="default",
     task_pool=None, min_segment=0.1, max_decisions=10, torque_limit=30.0, reward_scale=0.01,
     failure_penalty=None, goal_tolerance=(0.005, math.radians(1)), mask_forces=True,
-    solver_settings=None, execution_settings=None, render_mode=None, render_size=(480, 360))``
+    solver_settings=None, execution_settings=None, render_mode=None, render_size=(480, 360),
+    event_rule="join", redundancy=False, switch_on_move=False)``
 
     * ``physics``: ``"pybullet"`` (default) or ``"model"`` (the inverse problem only, fast).
     * ``task``: a :class:`~wag_gym.task.TaskParams` (default the paper's).
@@ -204,11 +239,24 @@ class WholeArmGraspEnv(gym.Env):
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
       per decision; decisions are at least ``min_segment`` = 0.1 s of simulated time apart, so
-      ``metadata["render_fps"] = 10`` never plays faster than the physics.
+      ``metadata["render_fps"] = 10`` never plays faster than the physics (a touch with
+      ``event_rule="decide"`` may come sooner).
+    * ``event_rule``: ``"join"`` (default, the paper's hybrid view: a touching link joins the
+      mode, sliding if it arrives slipping, else rolling, the others keep theirs) or
+      ``"decide"`` (the touch ends the segment and the next decision chooses the mode; see
+      *Contact events as decisions*).
+    * ``redundancy``: ``False`` (default) or ``True`` (the ``null_motion`` action parameter, see
+      *Action Space*; the encodings follow: Box (18,), Discrete ``null_levels``, Param Box(2)).
+    * ``switch_on_move``: ``False`` (default, rest-to-rest segments, eq. 30) or ``True`` (see
+      *Switching on the move*).
+    * The defaults of the three reproduce every earlier version's results bit for bit.
 
     ## Version History
     * v0: initial version; the encodings became ``gymnasium.ActionWrapper`` wrappers (same ids, same
-      behaviour; ``env.unwrapped`` is the native env).
+      behaviour; ``env.unwrapped`` is the native env). Issue 14 added ``event_rule``,
+      ``redundancy`` and ``switch_on_move`` (defaults: unchanged behaviour), ``info["touch"]``
+      and ``info["null_motion"]``, ``FailureCode.SWITCH_REFUSED`` and the experimental
+      ``WholeArmGraspDexterous*-v0`` ids.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
