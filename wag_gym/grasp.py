@@ -45,7 +45,7 @@ from wag_gym.mechanics.inverse import SolverSettings, solve_segment
 from wag_gym.modes import ContactMode
 from wag_gym.task import TaskParams
 
-__all__ = ["Grasp", "initial_grasp", "required_friction"]
+__all__ = ["Grasp", "GraspCandidate", "admissible_grasps", "initial_grasp", "required_friction"]
 
 
 @dataclass(frozen=True)
@@ -188,28 +188,37 @@ def _segments_cross(p0, p1, q0, q1, min_dist) -> bool:
     return min(dist(p0, p1, q0), dist(p0, p1, q1), dist(q0, q1, p0), dist(q0, q1, p1)) < min_dist
 
 
+@dataclass(frozen=True)
+class GraspCandidate:
+    """An admissible initial grasp (steps 1-4 of the module docstring), before the choice.
+
+    Attributes:
+        theta: Joint angles [rad], shape (4,).
+        static_torque: Joint torques holding the object at rest (min-norm forces, eq. 32).
+        static_cost: ``tau^T tau`` of those torques (the ranking key of step 5).
+        contact_points: Contact points of the two distal links in the hand frame, shape (2, 2).
+        contact_positions: Contact positions along the distal links from the knuckles [m].
+    """
+
+    theta: np.ndarray
+    static_torque: np.ndarray
+    static_cost: float
+    contact_points: np.ndarray
+    contact_positions: np.ndarray
+
+
 @functools.lru_cache(maxsize=64)
-def initial_grasp(
+def admissible_grasps(
     task: TaskParams,
     n_points: int = 360,
     s_margin: float = 0.02,
     clearance: float = 0.005,
     friction_margin: float = 0.25,
-    reach_dt: float = 0.005,
-) -> Grasp:
-    """Derive the initial grasp of ``task`` by the procedure in the module docstring.
+) -> tuple[GraspCandidate, ...]:
+    """Every admissible initial grasp of ``task`` (steps 1-4), ranked by static torque.
 
-    Args:
-        task: Task parameters (uses the initial pose, geometry, masses, gravity, mu).
-        n_points: Number of candidate contact points per finger on the ellipse.
-        s_margin: Minimum distance of a contact from either end of the distal link [m].
-        clearance: Minimum capsule distance of a proximal link from the object [m].
-        friction_margin: Required ``mu / mu_required - 1``.
-        reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
-            than the task's for speed (RK4 is accurate enough to tell how far a plan gets).
-
-    Returns:
-        The chosen :class:`Grasp`.
+    The arguments are those of :func:`initial_grasp`, which chooses among these candidates
+    (step 5). Ties of the static torque keep the enumeration order.
 
     Raises:
         ValueError: when no admissible grasp exists for the task (with the counts that failed).
@@ -254,16 +263,56 @@ def initial_grasp(
             f"mu_required <= {mu_limit:.3g}"
         )
     ranked.sort(key=lambda c: (c[0], c[1]))
+    return tuple(
+        GraspCandidate(
+            theta=theta,
+            static_torque=np.asarray(tau).copy(),
+            static_cost=cost,
+            contact_points=np.array([C[1, :2], C[3, :2]]),
+            contact_positions=np.array([C[1, CF_S], C[3, CF_S]]),
+        )
+        for cost, _, theta, tau, C in ranked
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def initial_grasp(
+    task: TaskParams,
+    n_points: int = 360,
+    s_margin: float = 0.02,
+    clearance: float = 0.005,
+    friction_margin: float = 0.25,
+    reach_dt: float = 0.005,
+) -> Grasp:
+    """Derive the initial grasp of ``task`` by the procedure in the module docstring.
+
+    Args:
+        task: Task parameters (uses the initial pose, geometry, masses, gravity, mu).
+        n_points: Number of candidate contact points per finger on the ellipse.
+        s_margin: Minimum distance of a contact from either end of the distal link [m].
+        clearance: Minimum capsule distance of a proximal link from the object [m].
+        friction_margin: Required ``mu / mu_required - 1``.
+        reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
+            than the task's for speed (RK4 is accurate enough to tell how far a plan gets).
+
+    Returns:
+        The chosen :class:`Grasp`.
+
+    Raises:
+        ValueError: when no admissible grasp exists for the task (with the counts that failed).
+    """
+    ranked = admissible_grasps(task, n_points, s_margin, clearance, friction_margin)
+    mode = ContactMode("-R-R")
     best, best_reach = None, -1.0
     coarse = task.replace(dt=max(task.dt, reach_dt))
     for cand in ranked:
-        plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand[2])
+        plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand.theta)
         reach = task.t_goal if plan.feasible else float(plan.failure.time)
         if reach > best_reach + 1e-9:
             best, best_reach = cand, reach
         if plan.feasible:
             break
-    _, _, theta, tau, C = best
+    theta = best.theta
     p = task.packed()
     q = np.asarray(task.q_start)
     clear = []
@@ -273,10 +322,10 @@ def initial_grasp(
         clear.append(capsule_gap(p, q, theta, k, rec))
     return Grasp(
         theta=theta.copy(),
-        contact_points=np.array([C[1, :2], C[3, :2]]),
-        contact_positions=np.array([C[1, CF_S], C[3, CF_S]]),
+        contact_points=best.contact_points.copy(),
+        contact_positions=best.contact_positions.copy(),
         mu_required=required_friction(task, theta, mode),
-        static_torque=np.asarray(tau).copy(),
+        static_torque=best.static_torque.copy(),
         clearances=np.array(clear),
         n_candidates=len(ranked),
         rolling_reach=best_reach,
