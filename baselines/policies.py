@@ -378,6 +378,9 @@ def exhaustive_search(
     settings: SolverSettings | None = None,
     forces: bool = True,
     max_evaluations: int | None = 200_000,
+    mode_filter: Callable[[ContactMode], bool] | None = None,
+    first_found: bool = False,
+    observer: Callable[[str, float, float, PlanResult | None, object], None] | None = None,
 ) -> ExhaustiveResult:
     """The cheapest mode sequence with switching times on a grid (exact branch and bound).
 
@@ -404,6 +407,14 @@ def exhaustive_search(
         settings: Solver settings.
         forces: Include eq. 32 at rest in the pre-check (the environment's ``mask_forces``).
         max_evaluations: Budget of :func:`wag_gym.solve_segment` calls (None: unbounded).
+        mode_filter: Only modes for which it returns True are tried (None: every mode), e.g.
+            the rolling-only sequences of the reachable-set study.
+        first_found: Stop at the first sequence that reaches ``t_goal`` (reachability, not the
+            optimum; ``complete`` stays True).
+        observer: Called as ``observer(mode, t_start, t_end, segment, report)`` for every
+            pre-check rejection (``segment`` None, ``t_end`` = ``t_start``, ``report`` the
+            :class:`~wag_gym.mechanics.feasibility.FeasibilityReport`) and every solved segment
+            (``report`` None); for the failing conditions of a search.
 
     Returns:
         The :class:`ExhaustiveResult`.
@@ -430,7 +441,9 @@ def exhaustive_search(
     def candidates(contacts: tuple[int, ...]) -> list[ContactMode]:
         if contacts not in mode_lists:
             mode_lists[contacts] = [
-                m for m in modes_for_contacts(contacts) if counting_condition(m.codes) == 0
+                m
+                for m in modes_for_contacts(contacts)
+                if counting_condition(m.codes) == 0 and (mode_filter is None or mode_filter(m))
             ]
         return mode_lists[contacts]
 
@@ -445,6 +458,8 @@ def exhaustive_search(
             )
             if not report.feasible:
                 stats["rej"] += 1
+                if observer is not None:
+                    observer(str(mode), times[k], times[k], None, report)
                 continue
             for kk in range(n, k, -1):
                 if last and kk != n:
@@ -463,6 +478,8 @@ def exhaustive_search(
                     settings,
                     segment_index=len(path),
                 )
+                if observer is not None:
+                    observer(str(mode), times[k], times[kk], seg, None)
                 if not segment_ok(seg, torque_limit):
                     continue
                 total = cost + seg.cost
@@ -473,6 +490,9 @@ def exhaustive_search(
                 step = [*path, (str(mode), seg.modes[-1], kk, seg)]
                 if kk == n:
                     best["cost"], best["path"] = total, step
+                    if first_found:
+                        stopped = True
+                        return
                 else:
                     end = ContactMode(seg.modes[-1])
                     expand(kk, seg.theta[-1], seg.theta_dot[-1], end.contacts, total, step)
@@ -504,7 +524,7 @@ def exhaustive_search(
         n_precheck_rejects=stats["rej"],
         n_feasible_prefixes=stats["prefixes"],
         n_pruned_by_bound=stats["bound"],
-        complete=not stopped,
+        complete=not stopped or (first_found and bool(path)),
         wall_time=time.perf_counter() - start,
         plan=plan,
     )
