@@ -19,19 +19,36 @@ task of the family has at least one feasible plan; otherwise it is redrawn (at m
 ``max_tries`` times). Without the second condition about a quarter of the draws are unsolvable:
 a first link touches the object while its finger rolls, and no mode sequence avoids it (the
 baselines' exhaustive search found none). Tasks are a pure function of the seed.
+
+The **wide family** (:func:`sample_wide_task`, :func:`seeded_wide_task`; issue 14, item 5) asks
+for more: goal rotations up to +-45 deg, goal shifts up to +-5 cm in x, goals near the palm
+(clearance 0-1 cm) and friction 0.1-0.4, the other ranges as above (:data:`WIDE_RANGES`). It keeps
+every draw that admits an initial grasp, and is **not** filtered by what a plan reaches: it is the
+population of the reachable-set study (``experiments/reachable_set.py``). Per-link friction (a
+padded distal link, a smooth proximal one) needs a per-link ``mu`` in
+:class:`~wag_gym.task.TaskParams`; that is future work.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from wag_gym.grasp import Grasp, initial_grasp
 from wag_gym.task import DEFAULT_TASK, TaskParams
 
-__all__ = ["RANGES", "sample_task", "seeded_task"]
+__all__ = [
+    "RANGES",
+    "WIDE_RANGES",
+    "WideDraw",
+    "sample_task",
+    "seeded_task",
+    "sample_wide_task",
+    "seeded_wide_task",
+]
 
 RANGES = {
     "x_start": (-0.02, 0.02),
@@ -48,8 +65,8 @@ RANGES = {
 }
 
 
-def _draw(rng: np.random.Generator) -> TaskParams:
-    u = {k: float(rng.uniform(*v)) for k, v in RANGES.items()}
+def _draw(rng: np.random.Generator, ranges: dict | None = None) -> TaskParams:
+    u = {k: float(rng.uniform(*v)) for k, v in (RANGES if ranges is None else ranges).items()}
     a, b = u["a"], u["b"]
     phi_goal = math.radians(u["phi_goal_deg"])
     lowest = math.sqrt((a * math.sin(phi_goal)) ** 2 + (b * math.cos(phi_goal)) ** 2)
@@ -102,3 +119,72 @@ def seeded_task(seed: int) -> tuple[TaskParams, Grasp]:
     the training pool ``0 .. task_pool - 1`` of the randomized variants.
     """
     return sample_task(np.random.default_rng([0x5A6, int(seed)]))
+
+
+# ------------------------------------------------------------------------------ the wide family
+
+#: The wide family (issue 14, item 5): today's ranges, with goal rotations up to +-45 deg, goal
+#: shifts up to +-5 cm in x, goals nearer the palm (clearance up to 1 cm: the ellipse ends close
+#: to the palm, where a first link must touch it) and friction down to 0.1.
+WIDE_RANGES = {
+    **RANGES,
+    "x_goal": (-0.05, 0.05),
+    "phi_goal_deg": (-45.0, 45.0),
+    "z_goal_clearance": (0.0, 0.01),
+    "mu": (0.1, 0.4),
+}
+
+
+@dataclass(frozen=True)
+class WideDraw:
+    """A task of the wide family, its derived grasp and the draws discarded before it.
+
+    Attributes:
+        task: The task.
+        grasp: Its derived initial grasp (:func:`wag_gym.grasp.initial_grasp`).
+        discarded: Why each earlier draw of the same seed was discarded (no admissible grasp),
+            in order.
+    """
+
+    task: TaskParams
+    grasp: Grasp
+    discarded: tuple[str, ...] = ()
+
+
+def sample_wide_task(rng: np.random.Generator, max_tries: int = 50) -> WideDraw:
+    """Draw a task of the wide family (:data:`WIDE_RANGES`, uniform and independent).
+
+    Unlike :func:`sample_task`, a draw is **not** filtered by what any plan reaches: it is kept
+    as soon as it admits an initial grasp (the task must start holdable:
+    :func:`wag_gym.grasp.initial_grasp` finds second-link contacts that hold the object at rest
+    with friction to spare), whether or not rolling, or anything else, then reaches the goal. A
+    draw that admits no grasp is discarded with the reason, and redrawn.
+
+    Args:
+        rng: The random generator.
+        max_tries: Draws allowed.
+
+    Returns:
+        The :class:`WideDraw`.
+
+    Raises:
+        RuntimeError: if no draw admitted a grasp (with the last reason).
+    """
+    discarded: list[str] = []
+    for _ in range(max_tries):
+        task = _draw(rng, WIDE_RANGES)
+        try:
+            grasp = initial_grasp(task)
+        except ValueError as exc:
+            discarded.append(str(exc))
+            continue
+        return WideDraw(task, grasp, tuple(discarded))
+    raise RuntimeError(
+        f"no task of the wide family admitted an initial grasp in {max_tries} draws: "
+        f"{discarded[-1] if discarded else ''}"
+    )
+
+
+def seeded_wide_task(seed: int) -> WideDraw:
+    """Task number ``seed`` of the wide family (a pure function of the seed)."""
+    return sample_wide_task(np.random.default_rng([0x31DE, int(seed)]))
