@@ -1,0 +1,675 @@
+"""The reachable set of the wide task family: which fraction of its draws each capability solves.
+
+``python -m experiments.reachable_set [--config experiments/configs/reachable_set.yaml]
+[--out results/reachable_set] [--quick]`` draws ``n_draws`` tasks of the wide family
+(:func:`wag_gym.envs.task_family.seeded_wide_task`, seeds ``seed0 .. seed0 + n_draws - 1``: not
+filtered by what any plan reaches, only by an admissible initial grasp) and runs every capability
+of the registry :data:`CAPABILITIES` on each. A capability is one function of a draw that says
+whether some plan of its kind reaches the goal (issue 14, item 5):
+
+(i)   ``rolling_1``: all-rolling in one segment ``[0, t_goal]`` from the derived initial grasp
+      (:func:`wag_gym.grasp.initial_grasp`);
+(ii)  ``rolling_grasps``: rolling-only mode sequences with free switching times on a grid
+      (:func:`baselines.policies.exhaustive_search` with a rolling-only mode filter) from the
+      derived grasp and from up to ``grasps`` further admissible grasps
+      (:func:`wag_gym.grasp.admissible_grasps`);
+(iii) ``modes``: every mode sequence on a grid with today's event rule
+      (:func:`~baselines.policies.exhaustive_search`) from the derived grasp; ``modes_grasps``
+      (iii+) the same from the first ``modes_grasps`` grasps of (ii), the derived one first;
+(iv)-(vii) event decisions, redundancy, switching on the move, release and re-grasp: not yet
+      implemented (registered without a function; the table lists them so).
+
+Every segment is judged as the environment judges it (the pre-check of (22)-(28) and eq. 32 at
+rest at its start, the inverse problem, the torque limit). The searches stop at the first plan
+that reaches the goal (reachability, not the optimum). For a capability that fails, the **best
+attempt** is the one that got furthest in time: its failing condition (a
+:class:`wag_gym.failures.FailureCode`), link and time are recorded, and their histogram over the
+unsolved draws is the evidence of which physical limit stops each capability.
+
+Outputs in ``--out``: ``records.jsonl`` (one record per draw, written as it finishes; a rerun with
+the same config resumes from it), ``records.csv``, ``summary.json``, ``table.md`` and
+``goal_poses.png`` (goal x against goal angle, coloured by the least capability that solves the
+draw, unsolved in grey). Their headers name the machine, the commit, the config and its SHA-256,
+the seeds and the wall time.
+"""
+
+from __future__ import annotations
+
+import collections
+import csv
+import json
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from experiments import CONFIG_DIR
+
+__all__ = [
+    "Capability",
+    "LeverResult",
+    "CAPABILITIES",
+    "diverse_grasps",
+    "evaluate_draw",
+    "run",
+    "main",
+]
+
+#: The study's config (the arguments of :func:`run`).
+REACHABLE_CONFIG = CONFIG_DIR / "reachable_set.yaml"
+
+_KEYS = {
+    "n_draws": int,
+    "seed0": int,
+    "torque_limit": float,
+    "min_segment": float,
+    "max_segments": int,
+    "rolling_grid": float,
+    "grasps": int,
+    "grasp_delta": float,
+    "rolling_max_evaluations": int,
+    "modes_grid": float,
+    "modes_max_evaluations": int,
+    "modes_grasps": int,
+    "modes_grasps_max_evaluations": int,
+}
+
+
+@dataclass
+class LeverResult:
+    """What one capability achieved on one draw.
+
+    Attributes:
+        solved: Whether some plan of the capability reaches the goal.
+        failure: The best attempt's failing condition when unsolved: ``code`` (FailureCode
+            value), ``name``, ``link`` (None when no link is concerned) and ``time`` [s].
+        n_evaluations: Inverse-problem evaluations spent.
+        wall_time: Wall time [s].
+        plan: The plan found (modes, switch times, grasp index), or None.
+        complete: False when an evaluation budget stopped a search before it was exhausted.
+    """
+
+    solved: bool
+    failure: dict | None
+    n_evaluations: int
+    wall_time: float
+    plan: dict | None = None
+    complete: bool = True
+
+
+@dataclass(frozen=True)
+class Capability:
+    """One column of the table: a key, its label and the function that runs it (None: not yet
+    implemented). The function takes ``(ctx, cfg)`` and returns a :class:`LeverResult`."""
+
+    key: str
+    label: str
+    run: Callable[[dict, dict], LeverResult] | None
+
+
+class _BestAttempt:
+    """An ``exhaustive_search`` observer keeping the failure that came latest in time."""
+
+    def __init__(self, torque_limit: float, t_goal: float) -> None:
+        self.torque_limit = torque_limit
+        self.t_goal = t_goal
+        self.best: dict | None = None
+
+    def _offer(self, code: int, link, t: float, t0: float, t1: float, mode: str) -> None:
+        from wag_gym.failures import FailureCode
+
+        # progress along the nominal path: the segment's quintic time scaling (eq. 29-30)
+        u = 0.0 if t1 <= t0 else min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+        progress = (t0 + (t1 - t0) * u**3 * (10.0 - 15.0 * u + 6.0 * u * u)) / self.t_goal
+        if self.best is None or progress > self.best["progress"] + 1e-9:
+            self.best = {
+                "code": int(code),
+                "name": FailureCode(int(code)).name,
+                "link": None if link is None else int(link),
+                "time": round(float(t), 4),
+                "progress": round(float(progress), 4),
+                "mode": mode,
+            }
+
+    def __call__(self, mode, t_start, t_end, seg, report) -> None:
+        from wag_gym.failures import FailureCode
+
+        if seg is None:
+            self._offer(report.code, None, t_start, t_start, t_start, mode)
+        elif seg.failure is not None:
+            f = seg.failure
+            self._offer(int(f.code), f.link, f.time, t_start, t_end, mode)
+        elif len(seg.tau) and float(np.abs(seg.tau).max()) > self.torque_limit:
+            i = int(np.argmax(np.abs(seg.tau).max(axis=1) > self.torque_limit))
+            self._offer(FailureCode.TORQUE_LIMIT, None, float(seg.t[i]), t_start, t_end, mode)
+
+
+def _search(task, theta, cfg: dict, grid: float, rolling: bool, budget: int, max_segments=None):
+    from baselines.policies import exhaustive_search
+
+    observer = _BestAttempt(cfg["torque_limit"], task.t_goal)
+    res = exhaustive_search(
+        task,
+        theta,
+        grid=grid,
+        min_segment=min(cfg["min_segment"], grid),
+        max_segments=max_segments or cfg["max_segments"],
+        torque_limit=cfg["torque_limit"],
+        forces=True,
+        max_evaluations=budget,
+        mode_filter=(lambda m: m.n_sliding == 0) if rolling else None,
+        first_found=True,
+        observer=observer,
+    )
+    return res, observer.best
+
+
+def _combine(results: list[tuple], wall: float) -> LeverResult:
+    """One lever over several searches (one per grasp): solved when any is; else the furthest."""
+    n_eval = sum(r.n_evaluations for r, _, _ in results)
+    complete = all(r.complete for r, _, _ in results)
+    for r, _, g in results:
+        if r.found:
+            plan = {"grasp": g, "modes": r.modes, "switch_times": r.switch_times}
+            return LeverResult(True, None, n_eval, wall, plan, complete)
+    fails = [(f, g) for _, f, g in results if f is not None]
+    best = None
+    for f, g in fails:
+        if best is None or f["progress"] > best["progress"] + 1e-9:
+            best = {**f, "grasp": g}
+    return LeverResult(False, best, n_eval, wall, None, complete)
+
+
+def _rolling_1(ctx: dict, cfg: dict) -> LeverResult:
+    start = time.perf_counter()
+    task = ctx["task"]
+    res, fail = _search(
+        task, ctx["grasps"][0].theta, cfg, task.t_goal, True, cfg["rolling_max_evaluations"], 1
+    )
+    return _combine([(res, fail, 0)], time.perf_counter() - start)
+
+
+def _rolling_grasps(ctx: dict, cfg: dict) -> LeverResult:
+    start = time.perf_counter()
+    task = ctx["task"]
+    out = []
+    for g, cand in enumerate(ctx["grasps"]):
+        res, fail = _search(
+            task, cand.theta, cfg, cfg["rolling_grid"], True, cfg["rolling_max_evaluations"]
+        )
+        out.append((res, fail, g))
+        if res.found:
+            break
+    return _combine(out, time.perf_counter() - start)
+
+
+def _modes_from(ctx: dict, cfg: dict, n_grasps: int, budget: int) -> LeverResult:
+    start = time.perf_counter()
+    task = ctx["task"]
+    out = []
+    for g, cand in enumerate(ctx["grasps"][:n_grasps]):
+        res, fail = _search(task, cand.theta, cfg, cfg["modes_grid"], False, budget)
+        out.append((res, fail, g))
+        if res.found:
+            break
+    return _combine(out, time.perf_counter() - start)
+
+
+def _modes(ctx: dict, cfg: dict) -> LeverResult:
+    return _modes_from(ctx, cfg, 1, cfg["modes_max_evaluations"])
+
+
+def _modes_grasps(ctx: dict, cfg: dict) -> LeverResult:
+    return _modes_from(ctx, cfg, cfg["modes_grasps"], cfg["modes_grasps_max_evaluations"])
+
+
+#: The capabilities in table order; a lever is one function added here.
+CAPABILITIES: tuple[Capability, ...] = (
+    Capability("rolling_1", "(i) all-rolling, one segment, derived grasp", _rolling_1),
+    Capability(
+        "rolling_grasps",
+        "(ii) all-rolling, free switching times, best admissible grasp",
+        _rolling_grasps,
+    ),  # fmt: skip
+    Capability("modes", "(iii) mode sequences, today's event rule, derived grasp", _modes),
+    Capability(
+        "modes_grasps",
+        "(iii+) mode sequences, today's event rule, the (ii) grasps",
+        _modes_grasps,
+    ),  # fmt: skip
+    Capability("event_decisions", "(iv) + event decisions", None),
+    Capability("redundancy", "(v) + redundancy", None),
+    Capability("switch_on_move", "(vi) + switching on the move", None),
+    Capability("regrasp", "(vii) + release and re-grasp", None),
+)
+
+
+def diverse_grasps(derived_theta, candidates, k: int, delta: float) -> list:
+    """The derived grasp and up to ``k`` further admissible grasps, spread over joint space.
+
+    Greedy in the candidates' order (least static torque first): a candidate is kept when its
+    joint angles differ from every kept one by more than ``delta`` [rad] in some joint (max
+    norm). Candidates within ``delta`` of a kept one are represented by it.
+
+    Returns:
+        A list of objects with ``theta``: the derived grasp first.
+    """
+    derived_theta = np.asarray(derived_theta, dtype=float)
+    first = next(
+        (c for c in candidates if np.array_equal(c.theta, derived_theta)),
+        None,
+    )
+    kept = [first] if first is not None else [_Theta(derived_theta)]
+    for c in candidates:
+        if len(kept) > k:
+            break
+        if all(np.max(np.abs(c.theta - q.theta)) > delta for q in kept):
+            kept.append(c)
+    return kept
+
+
+@dataclass(frozen=True)
+class _Theta:
+    theta: np.ndarray
+
+
+def _task_fields(draw) -> dict:
+    t = draw.task
+    a, b = t.semi_axes
+    phi = t.q_goal[2]
+    lowest = math.sqrt((a * math.sin(phi)) ** 2 + (b * math.cos(phi)) ** 2)
+    return {
+        "x_start": t.q_start[0],
+        "z_start": t.q_start[1],
+        "phi_start_deg": math.degrees(t.q_start[2]),
+        "x_goal": t.q_goal[0],
+        "z_goal": t.q_goal[1],
+        "phi_goal_deg": math.degrees(phi),
+        "z_goal_clearance": t.q_goal[1] - lowest,
+        "a": a,
+        "b": b,
+        "object_mass": t.object_mass,
+        "mu": t.mu,
+        "link_radius": t.link_radius,
+    }
+
+
+def evaluate_draw(seed: int, cfg: dict) -> dict:
+    """Draw task ``seed`` of the wide family and run every implemented capability on it."""
+    from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.grasp import admissible_grasps
+
+    start = time.perf_counter()
+    draw = seeded_wide_task(seed)
+    cands = admissible_grasps(draw.task)
+    grasps = diverse_grasps(draw.grasp.theta, cands, cfg["grasps"], cfg["grasp_delta"])
+    t_draw = time.perf_counter() - start
+    ctx = {"task": draw.task, "draw": draw, "grasps": grasps}
+    rec = {
+        "seed": int(seed),
+        **_task_fields(draw),
+        "n_discarded": len(draw.discarded),
+        "discarded": list(draw.discarded),
+        "n_admissible_grasps": len(cands),
+        "n_grasps_tried": len(grasps),
+        "derived_rolling_reach": draw.grasp.rolling_reach,
+        "draw_time": t_draw,
+        "levers": {},
+    }
+    for cap in CAPABILITIES:
+        if cap.run is None:
+            continue
+        r = cap.run(ctx, cfg)
+        rec["levers"][cap.key] = {
+            "solved": r.solved,
+            "failure": r.failure,
+            "n_evaluations": r.n_evaluations,
+            "wall_time": r.wall_time,
+            "plan": r.plan,
+            "complete": r.complete,
+        }
+    rec["wall_time"] = time.perf_counter() - start
+    return rec
+
+
+def _check_config(cfg: dict) -> dict:
+    from wag_gym.evaluation.config import UsageError
+
+    out = {}
+    for key, kind in _KEYS.items():
+        if key not in cfg:
+            raise UsageError(f"config {cfg['path']!r}: missing key {key!r}")
+        v = cfg[key]
+        ok = (
+            isinstance(v, int) and not isinstance(v, bool)
+            if kind is int
+            else isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        )
+        zero_ok = key in ("seed0", "grasps")
+        if not ok or v < 0 or (not zero_ok and v == 0):
+            sign = "non-negative" if zero_ok else "positive"
+            what = "integer" if kind is int else "number"
+            raise UsageError(f"config {cfg['path']!r}: {key} must be a {sign} {what}, got {v!r}")
+        out[key] = kind(v)
+    return out
+
+
+def _least(rec: dict) -> str | None:
+    for cap in CAPABILITIES:
+        lev = rec["levers"].get(cap.key)
+        if lev is not None and lev["solved"]:
+            return cap.key
+    return None
+
+
+def _histograms(records: list[dict]) -> dict:
+    """Per implemented capability: counts of (failure name, link) over its unsolved draws."""
+    out = {}
+    for cap in CAPABILITIES:
+        if cap.run is None:
+            continue
+        c = collections.Counter()
+        times = collections.defaultdict(list)
+        for rec in records:
+            lev = rec["levers"][cap.key]
+            if lev["solved"]:
+                continue
+            f = lev["failure"]
+            key = "none recorded" if f is None else f"{f['name']} (link {f['link']})"
+            c[key] += 1
+            if f is not None:
+                times[key].append((f["time"], f["progress"]))
+        out[cap.key] = [
+            {
+                "failure": k,
+                "count": n,
+                "time_median": float(np.median([t for t, _ in times[k]])) if times[k] else None,
+                "progress_median": (
+                    float(np.median([p for _, p in times[k]])) if times[k] else None
+                ),
+            }
+            for k, n in c.most_common()
+        ]
+    return out
+
+
+def _summary(records: list[dict], cfg: dict, header: dict) -> dict:
+    n = len(records)
+    rows = []
+    for cap in CAPABILITIES:
+        if cap.run is None:
+            rows.append({"key": cap.key, "label": cap.label, "implemented": False})
+            continue
+        levs = [r["levers"][cap.key] for r in records]
+        solved = sum(lev["solved"] for lev in levs)
+        rows.append(
+            {
+                "key": cap.key,
+                "label": cap.label,
+                "implemented": True,
+                "solved": solved,
+                "fraction": solved / n if n else None,
+                "incomplete_searches": sum(not lev["complete"] for lev in levs),
+                "wall_time_mean": float(np.mean([lev["wall_time"] for lev in levs])),
+                "evaluations_mean": float(np.mean([lev["n_evaluations"] for lev in levs])),
+            }
+        )
+    least = collections.Counter(_least(r) or "unsolved" for r in records)
+    monotone = {
+        "rolling_1 within rolling_grasps": all(
+            r["levers"]["rolling_grasps"]["solved"] for r in records
+            if r["levers"]["rolling_1"]["solved"]
+        ),
+        "rolling_1 within modes": all(
+            r["levers"]["modes"]["solved"] for r in records if r["levers"]["rolling_1"]["solved"]
+        ),
+    }  # fmt: skip
+    discarded = collections.Counter()
+    for r in records:
+        for d in r["discarded"]:
+            discarded[d.split(":")[0]] += 1
+    return {
+        **header,
+        "n_draws": n,
+        "capabilities": rows,
+        "least_capability": dict(least),
+        "monotone": monotone,
+        "failure_histograms": _histograms(records),
+        "discarded_draws": {"total": sum(r["n_discarded"] for r in records), **discarded},
+        "draw_wall_time_mean": float(np.mean([r["wall_time"] for r in records])) if n else None,
+    }
+
+
+def _table(s: dict) -> str:
+    m = s["machine"]
+    lines = [
+        "# Reachable set of the wide task family",
+        "",
+        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
+        f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s "
+        f"for {s['n_draws']} draws (seeds {s['seed0']}..{s['seed0'] + s['n_draws'] - 1}, mean "
+        f"{s['draw_wall_time_mean']:.1f} s per draw{s['resumed_note']}).",
+        f"Config `{s['config']}` (SHA-256 {s['config_sha256'][:12]}): "
+        + ", ".join(f"{k}={v}" for k, v in s["settings"].items())
+        + ".",
+        "",
+        "| capability | solved | fraction | incomplete searches | mean evaluations | "
+        "mean wall [s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in s["capabilities"]:
+        if not r["implemented"]:
+            lines.append(f"| {r['label']} | not yet implemented | | | | |")
+            continue
+        lines.append(
+            f"| {r['label']} | {r['solved']}/{s['n_draws']} | {r['fraction']:.3f} | "
+            f"{r['incomplete_searches']} | {r['evaluations_mean']:.0f} | "
+            f"{r['wall_time_mean']:.2f} |"
+        )
+    lines += [
+        "",
+        "Least capability that solves each draw: "
+        + ", ".join(f"{k} {v}" for k, v in sorted(s["least_capability"].items())),
+        "",
+        "Per draw, (i) solved implies (ii) solved: "
+        f"{s['monotone']['rolling_1 within rolling_grasps']}; (i) solved implies (iii) solved: "
+        f"{s['monotone']['rolling_1 within modes']}.",
+        "",
+        "## Failing condition of the best attempt, unsolved draws",
+        "",
+        "The best attempt of a capability is the one that got furthest along the nominal path "
+        "(path progress: the fraction of the straight line from start to goal pose covered when "
+        "it failed, through the quintic time scaling of its segment); its time is the plan's.",
+        "",
+    ]
+    for key, rows in s["failure_histograms"].items():
+        label = next(c.label for c in CAPABILITIES if c.key == key)
+        lines += [
+            f"**{label}**",
+            "",
+            "| failure (link) | draws | median time [s] | median path progress |",
+            "|---|---|---|---|",
+        ]
+        for r in rows:
+            tm = "" if r["time_median"] is None else f"{r['time_median']:.3f}"
+            pm = "" if r["progress_median"] is None else f"{r['progress_median']:.3f}"
+            lines.append(f"| {r['failure']} | {r['count']} | {tm} | {pm} |")
+        lines.append("")
+    d = s["discarded_draws"]
+    lines += [
+        f"Draws discarded before the kept ones (no admissible initial grasp): {d['total']}.",
+        "",
+        "Links: 0 finger 1 link 1, 1 finger 1 link 2, 2 finger 2 link 1, 3 finger 2 link 2; link "
+        "None is a condition of the whole mode (a pre-check at a switch, the torque limit). "
+        "EQ23_CONSTRAINT_COUNT on a first link is a contact event whose forced new mode (today's "
+        "rule: the touching link joins) violates eq. 23.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _plot(records: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"rolling_1": "tab:blue", "rolling_grasps": "tab:green", "modes": "tab:orange"}
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    groups = collections.defaultdict(list)
+    for r in records:
+        groups[_least(r)].append((r["x_goal"] * 100, r["phi_goal_deg"]))
+    for cap in CAPABILITIES:
+        if cap.key in groups:
+            xy = np.array(groups[cap.key])
+            ax.scatter(xy[:, 0], xy[:, 1], s=18, c=colours.get(cap.key, "k"),
+                       label=f"{cap.label.split(' ')[0]} {len(xy)}")  # fmt: skip
+    if None in groups:
+        xy = np.array(groups[None])
+        ax.scatter(xy[:, 0], xy[:, 1], s=18, c="0.65", label=f"unsolved {len(xy)}")
+    ax.set_xlabel("goal x [cm]")
+    ax.set_ylabel("goal angle phi [deg]")
+    ax.set_title("Wide family: least capability that solves each draw")
+    ax.legend(fontsize=8, loc="upper right", title="least capability", title_fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+_CSV_FIELDS = [
+    "seed", "x_start", "z_start", "phi_start_deg", "x_goal", "z_goal", "phi_goal_deg",
+    "z_goal_clearance", "a", "b", "object_mass", "mu", "link_radius", "n_discarded",
+    "n_admissible_grasps", "n_grasps_tried", "derived_rolling_reach", "least_capability",
+    "wall_time",
+]  # fmt: skip
+
+
+def _write_csv(records: list[dict], path: Path) -> None:
+    keys = [c.key for c in CAPABILITIES if c.run is not None]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        extra = []
+        for k in keys:
+            extra += [f"{k}_solved", f"{k}_failure", f"{k}_link", f"{k}_time", f"{k}_progress",
+                      f"{k}_evaluations",
+                      f"{k}_wall_time", f"{k}_plan"]  # fmt: skip
+        w.writerow(_CSV_FIELDS + extra)
+        for r in records:
+            row = [r.get(f) for f in _CSV_FIELDS[:-2]] + [_least(r) or "unsolved", r["wall_time"]]
+            for k in keys:
+                lev = r["levers"][k]
+                f = lev["failure"] or {}
+                plan = lev["plan"]
+                ptxt = (
+                    ""
+                    if plan is None
+                    else f"grasp {plan['grasp']}: {' '.join(plan['modes'])} @ "
+                    + " ".join(f"{t:g}" for t in plan["switch_times"])
+                )
+                row += [int(lev["solved"]), f.get("name", ""), f.get("link", ""),
+                        f.get("time", ""), f.get("progress", ""), lev["n_evaluations"],
+                        round(lev["wall_time"], 3), ptxt]  # fmt: skip
+            w.writerow(row)
+
+
+def run(cfg: dict, out: str | Path, command: str, progress: bool = True) -> dict:
+    """Run the study with a checked config (:func:`_check_config`) and write the outputs."""
+    from tqdm import tqdm
+
+    from experiments.provenance import file_sha256, machine_info, utc_now
+
+    start = time.perf_counter()
+    out = Path(out)
+    settings = _check_config(cfg)
+    sha = file_sha256(cfg["path"]) if Path(cfg["path"]).is_file() else ""
+    seeds = list(range(settings["seed0"], settings["seed0"] + settings["n_draws"]))
+    key = {"config_sha256": sha, "quick": cfg.get("quick", False), "settings": settings}
+    jl = out / "records.jsonl"
+    done: dict[int, dict] = {}
+    if jl.is_file():
+        for line in jl.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a record cut by an interrupted run
+            if rec.get("key") == key and rec["seed"] in seeds:
+                done[rec["seed"]] = rec
+    resumed = len(done)
+    with jl.open("w") as fh:
+        for rec in done.values():
+            fh.write(json.dumps(rec) + "\n")
+    todo = [s for s in seeds if s not in done]
+    with tqdm(total=len(seeds), initial=resumed, desc="reachable set", unit="draw",
+              file=sys.stderr, disable=not progress) as bar:  # fmt: skip
+        for seed in todo:
+            rec = evaluate_draw(seed, settings)
+            rec["key"] = key
+            done[seed] = rec
+            with jl.open("a") as fh:
+                fh.write(json.dumps(rec) + "\n")
+            bar.update(1)
+    records = [done[s] for s in seeds]
+    wall = time.perf_counter() - start
+    header = {
+        "command": command,
+        "config": cfg["path"],
+        "config_sha256": sha,
+        "quick": cfg.get("quick", False),
+        "settings": settings,
+        "seed0": settings["seed0"],
+        "machine": machine_info(),
+        "finished": utc_now(),
+        "wall_time": wall
+        + sum(r["wall_time"] for r in records if r["seed"] in set(seeds) - set(todo)),
+        "resumed": resumed,
+        "resumed_note": (
+            f"; {resumed} draws resumed from records.jsonl, their wall time included"
+            if resumed
+            else ""
+        ),
+    }
+    summary = _summary(records, cfg, header)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "table.md").write_text(_table(summary))
+    _write_csv(records, out / "records.csv")
+    _plot(records, out / "goal_poses.png")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring); returns the exit status."""
+    from wag_gym.cli import ArgumentParser, report, writable_dir
+    from wag_gym.evaluation.config import load_config
+
+    parser = ArgumentParser(
+        prog="python -m experiments.reachable_set", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument("--config", default=str(REACHABLE_CONFIG), help="settings (YAML)")
+    parser.add_argument("--out", default="results/reachable_set", help="output directory")
+    parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    try:
+        args = parser.parse_args(argv)
+        cfg = load_config(args.config, _KEYS, args.quick)
+        _check_config(cfg)
+        out = writable_dir(args.out)
+        command = "python -m experiments.reachable_set" + (" --quick" if args.quick else "")
+        if args.config != str(REACHABLE_CONFIG):
+            command += f" --config {cfg['path']}"
+        s = run(cfg, out, command, progress=not args.no_progress)
+    except (ValueError, OSError) as exc:
+        return report(exc)
+    fr = ", ".join(
+        f"{r['key']} {r['solved']}/{s['n_draws']}" for r in s["capabilities"] if r["implemented"]
+    )
+    print(f"wrote {args.out}/table.md ({s['wall_time']:.1f} s): {fr}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
