@@ -4,6 +4,8 @@
   one harness on the default task and held-out tasks (``results/benchmark``); ``--full``
   retrains the agents first (:mod:`experiments.training_profile`, ``results/learning_curves``);
 * :mod:`experiments.paper` - the reproduction of the paper's section 5 (``results/paper``);
+* :mod:`experiments.reachable_set` - which fraction of the wide task family each capability
+  solves, and what stops the rest (``results/reachable_set``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
 * :mod:`experiments.figures` - the figures (transition graph, snapshots, forces);
