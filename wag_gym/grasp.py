@@ -45,7 +45,7 @@ from wag_gym.mechanics.inverse import SolverSettings, solve_segment
 from wag_gym.modes import ContactMode
 from wag_gym.task import TaskParams
 
-__all__ = ["Grasp", "initial_grasp", "required_friction"]
+__all__ = ["Grasp", "GraspCandidate", "admissible_grasps", "initial_grasp", "required_friction"]
 
 
 @dataclass(frozen=True)
@@ -215,6 +215,8 @@ def _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, tas
         ("reach_dt", reach_dt, 1e-4, 1.0, "[1e-4, 1] s", False),
     )
     for name, value, lo, hi, text, hi_open in checks:
+        if value is None:  # reach_dt is not an option of admissible_grasps
+            continue
         try:
             v = float(value)
         except (TypeError, ValueError):
@@ -223,30 +225,37 @@ def _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, tas
             raise ValueError(f"{name} must be in {text}, got {value!r}")
 
 
+@dataclass(frozen=True)
+class GraspCandidate:
+    """An admissible initial grasp (steps 1-4 of the module docstring), before the choice.
+
+    Attributes:
+        theta: Joint angles [rad], shape (4,).
+        static_torque: Joint torques holding the object at rest (min-norm forces, eq. 32).
+        static_cost: ``tau^T tau`` of those torques (the ranking key of step 5).
+        contact_points: Contact points of the two distal links in the hand frame, shape (2, 2).
+        contact_positions: Contact positions along the distal links from the knuckles [m].
+    """
+
+    theta: np.ndarray
+    static_torque: np.ndarray
+    static_cost: float
+    contact_points: np.ndarray
+    contact_positions: np.ndarray
+
+
 @functools.lru_cache(maxsize=64)
-def initial_grasp(
+def admissible_grasps(
     task: TaskParams,
     n_points: int = 360,
     s_margin: float = 0.02,
     clearance: float = 0.005,
     friction_margin: float = 0.25,
-    reach_dt: float = 0.005,
-) -> Grasp:
-    """Derive the initial grasp of ``task`` by the procedure in the module docstring.
+) -> tuple[GraspCandidate, ...]:
+    """Every admissible initial grasp of ``task`` (steps 1-4), ranked by static torque.
 
-    Args:
-        task: Task parameters (uses the initial pose, geometry, masses, gravity, mu).
-        n_points: Number of candidate contact points per finger on the ellipse.
-        s_margin: Minimum distance of a contact from either end of the distal link [m].
-        clearance: Minimum capsule distance of a proximal link from the object [m].
-        friction_margin: Required ``mu / mu_required - 1``.
-        reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
-            than the task's for speed (RK4 is accurate enough to tell how far a plan gets), at
-            most ``t_goal / 10`` (so at most ``t_goal / task.dt`` steps, bounded by
-            :data:`wag_gym.task.MAX_STEPS`).
-
-    Returns:
-        The chosen :class:`Grasp`.
+    The arguments are those of :func:`initial_grasp`, which chooses among these candidates
+    (step 5). Ties of the static torque keep the enumeration order.
 
     Raises:
         ValueError: when no admissible grasp exists for the task (with the counts that failed),
@@ -254,7 +263,7 @@ def initial_grasp(
             ``s_margin`` in [0, link_length / 2), ``clearance`` in [0, link_length],
             ``friction_margin`` in [0, 10], ``reach_dt`` in [1e-4, 1] s).
     """
-    _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, task)
+    _check_options(n_points, s_margin, clearance, friction_margin, None, task)
     if tuple(task.initial_contacts) != (1, 3):
         raise ValueError(
             f"initial_grasp derives second-link grasps; task.initial_contacts is "
@@ -295,17 +304,62 @@ def initial_grasp(
             f"mu_required <= {mu_limit:.3g}"
         )
     ranked.sort(key=lambda c: (c[0], c[1]))
+    return tuple(
+        GraspCandidate(
+            theta=theta,
+            static_torque=np.asarray(tau).copy(),
+            static_cost=cost,
+            contact_points=np.array([C[1, :2], C[3, :2]]),
+            contact_positions=np.array([C[1, CF_S], C[3, CF_S]]),
+        )
+        for cost, _, theta, tau, C in ranked
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def initial_grasp(
+    task: TaskParams,
+    n_points: int = 360,
+    s_margin: float = 0.02,
+    clearance: float = 0.005,
+    friction_margin: float = 0.25,
+    reach_dt: float = 0.005,
+) -> Grasp:
+    """Derive the initial grasp of ``task`` by the procedure in the module docstring.
+
+    Args:
+        task: Task parameters (uses the initial pose, geometry, masses, gravity, mu).
+        n_points: Number of candidate contact points per finger on the ellipse.
+        s_margin: Minimum distance of a contact from either end of the distal link [m].
+        clearance: Minimum capsule distance of a proximal link from the object [m].
+        friction_margin: Required ``mu / mu_required - 1``.
+        reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
+            than the task's for speed (RK4 is accurate enough to tell how far a plan gets), at
+            most ``t_goal / 10`` (so at most ``t_goal / task.dt`` steps, bounded by
+            :data:`wag_gym.task.MAX_STEPS`).
+
+    Returns:
+        The chosen :class:`Grasp`.
+
+    Raises:
+        ValueError: when no admissible grasp exists for the task (with the counts that failed),
+            or for an option outside its range (see :func:`admissible_grasps`; ``reach_dt`` in
+            [1e-4, 1] s).
+    """
+    _check_options(n_points, s_margin, clearance, friction_margin, reach_dt, task)
+    ranked = admissible_grasps(task, n_points, s_margin, clearance, friction_margin)
+    mode = ContactMode("-R-R")
     best, best_reach = None, -1.0
     # never finer than the task's step, never coarser than the task admits (t_goal / 10)
     coarse = task.replace(dt=max(task.dt, min(reach_dt, task.t_goal / 10)))
     for cand in ranked:
-        plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand[2])
+        plan = solve_segment(coarse, mode, 0.0, task.t_goal, cand.theta)
         reach = task.t_goal if plan.feasible else float(plan.failure.time)
         if reach > best_reach + 1e-9:
             best, best_reach = cand, reach
         if plan.feasible:
             break
-    _, _, theta, tau, C = best
+    theta = best.theta
     p = task.packed()
     q = np.asarray(task.q_start)
     clear = []
@@ -315,10 +369,10 @@ def initial_grasp(
         clear.append(capsule_gap(p, q, theta, k, rec))
     return Grasp(
         theta=theta.copy(),
-        contact_points=np.array([C[1, :2], C[3, :2]]),
-        contact_positions=np.array([C[1, CF_S], C[3, CF_S]]),
+        contact_points=best.contact_points.copy(),
+        contact_positions=best.contact_positions.copy(),
         mu_required=required_friction(task, theta, mode),
-        static_torque=np.asarray(tau).copy(),
+        static_torque=best.static_torque.copy(),
         clearances=np.array(clear),
         n_candidates=len(ranked),
         rolling_reach=best_reach,
