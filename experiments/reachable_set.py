@@ -5,7 +5,7 @@
 (:func:`wag_gym.envs.task_family.seeded_wide_task`, seeds ``seed0 .. seed0 + n_draws - 1``: not
 filtered by what any plan reaches, only by an admissible initial grasp) and runs every capability
 of the registry :data:`CAPABILITIES` on each. A capability is one function of a draw that says
-whether some plan of its kind reaches the goal (issue 14, item 5):
+whether some plan of its kind reaches the goal:
 
 (i)   ``rolling_1``: all-rolling in one segment ``[0, t_goal]`` from the derived initial grasp
       (:func:`wag_gym.grasp.initial_grasp`);

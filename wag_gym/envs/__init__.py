@@ -16,9 +16,10 @@ id                                      action space
 ======================================  =====================================================
 
 **Experimental:** the three ``Dexterous`` ids are the randomized task family with the decisions
-of issue 14 switched on (``event_rule="decide"``, ``redundancy=True``, ``switch_on_move=True``)
-and are registered for the dexterous tier. Their task family is still today's randomized one
-(the dexterous family comes later), and their behaviour may change until it lands.
+of the contact-mode tier switched on (``event_rule="decide"``, ``redundancy=True``,
+``switch_on_move=True``) and are registered for the dexterous tier. Their task family is still
+today's randomized one (the dexterous family comes later), and their behaviour may change until
+it lands.
 
 Every id accepts the keyword arguments of :class:`WholeArmGraspEnv` (``physics="model"`` for the
 analytic-only variant, ``render_mode``, ...); the encoded ids are the native env inside an
@@ -72,7 +73,7 @@ _IDS = {
     "WholeArmGraspRandom-v0": ("native", {"task_family": "random"}),
     "WholeArmGraspRandomBox-v0": ("box", {"task_family": "random"}),
     "WholeArmGraspRandomDiscrete-v0": ("discrete", {"task_family": "random"}),
-    # experimental (see the module docstring): the decisions of issue 14 on
+    # experimental (see the module docstring): the contact-mode decisions on
     "WholeArmGraspDexterous-v0": ("native", _DEXTEROUS),
     "WholeArmGraspDexterousBox-v0": ("box", _DEXTEROUS),
     "WholeArmGraspDexterousDiscrete-v0": (

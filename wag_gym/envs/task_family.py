@@ -20,7 +20,7 @@ task of the family has at least one feasible plan; otherwise it is redrawn (at m
 a first link touches the object while its finger rolls, and no mode sequence avoids it (the
 baselines' exhaustive search found none). Tasks are a pure function of the seed.
 
-The **wide family** (:func:`sample_wide_task`, :func:`seeded_wide_task`; issue 14, item 5) asks
+The **wide family** (:func:`sample_wide_task`, :func:`seeded_wide_task`) asks
 for more: goal rotations up to +-45 deg, goal shifts up to +-5 cm in x, goals near the palm
 (clearance 0-1 cm) and friction 0.1-0.4, the other ranges as above (:data:`WIDE_RANGES`). It keeps
 every draw that admits an initial grasp, and is **not** filtered by what a plan reaches: it is the
@@ -123,7 +123,7 @@ def seeded_task(seed: int) -> tuple[TaskParams, Grasp]:
 
 # ------------------------------------------------------------------------------ the wide family
 
-#: The wide family (issue 14, item 5): today's ranges, with goal rotations up to +-45 deg, goal
+#: The wide family: today's ranges, with goal rotations up to +-45 deg, goal
 #: shifts up to +-5 cm in x, goals nearer the palm (clearance up to 1 cm: the ellipse ends close
 #: to the palm, where a first link must touch it) and friction down to 0.1.
 WIDE_RANGES = {

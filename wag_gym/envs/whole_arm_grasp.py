@@ -116,7 +116,7 @@ class WholeArmGraspEnv(gym.Env):
     *Contact events as decisions* below). ``step`` reads decode -> check -> plan -> run ->
     bookkeeping; the run is the physics backend's (:mod:`wag_gym.envs.physics`).
 
-    **Contact events as decisions** (``event_rule="decide"``, issue 14). A segment ends at the
+    **Contact events as decisions** (``event_rule="decide"``). A segment ends at the
     instant a free link touches the object (``solve_segment(..., on_event="stop")``): the env's
     time becomes the touch time (not the requested switching time) and the object is moving
     along the segment's polynomial. ``info["touch"]`` and ``info["contact_events"]`` report it.
@@ -128,7 +128,7 @@ class WholeArmGraspEnv(gym.Env):
     join rule when no decision would be left for its continuation (and, if that ended before
     ``t_goal``, for one more), so episodes still end at ``t_goal`` within ``max_decisions``.
 
-    **Switching on the move** (``switch_on_move=True``, issue 14): the object keeps the nominal
+    **Switching on the move** (``switch_on_move=True``): the object keeps the nominal
     line's velocity at every interior switch (the quintic Hermite of
     :func:`~wag_gym.trajectory.switch_velocities`; at rest at 0 and ``t_goal``), instead of
     stopping there (eq. 30). R->S is allowed in motion; S->R of a link that still slips is
