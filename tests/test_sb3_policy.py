@@ -60,3 +60,41 @@ def test_episodes_are_the_same_with_and_without_predict(model):
         assert [(r.modes, r.switch_times, r.cost) for r in a] == [
             (r.modes, r.switch_times, r.cost) for r in b
         ]
+
+
+def test_agents_of_the_redundancy_encodings_act_on_the_native_env(tmp_path):
+    """Discrete(16 K L) with null levels and Box(18,): the decoded native action carries
+    null_motion, equal to what the env's own wrapper decodes, and a saved run reloads with its
+    levels."""
+    from sb3_contrib import MaskablePPO
+    from stable_baselines3 import A2C
+
+    from wag_gym.evaluation.sb3 import load_agent, save_run
+
+    disc = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="model")
+    box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
+    levels = disc.get_wrapper_attr("null_levels")
+    masked = MaskablePPO("MlpPolicy", disc, n_steps=16, batch_size=16, seed=0)
+    policies = [
+        (SB3Policy(masked, null_levels=tuple(levels)), disc),
+        (SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0)), box),
+    ]
+    for policy, env in policies:
+        obs, _ = env.reset(seed=0)
+        base = env.unwrapped
+        native = policy.act(obs, base)
+        assert native[1].shape == (2,) and -1.0 <= native[1][1] <= 1.0
+        raw = policy.model.predict(
+            obs,
+            deterministic=True,
+            **({"action_masks": env.get_wrapper_attr("action_masks")()} if policy.maskable else {}),
+        )[0]
+        wrapped = env.get_wrapper_attr("action")(raw)
+        assert wrapped[0] == native[0] and np.array_equal(wrapped[1], native[1])
+        records = evaluate(policy, "WholeArmGraspDexterous-v0", [0], physics="model")
+        assert records[0].n_segments >= 1
+    config = {"algo": "maskable_ppo", "env_id": "WholeArmGraspDexterousDiscrete-v0", "seed": 0}
+    save_run(tmp_path, masked, config)
+    assert load_agent(tmp_path).null_levels == tuple(levels)
+    disc.close()
+    box.close()

@@ -127,18 +127,24 @@ class SB3Policy:
     validation). It gives the same actions (the tests compare them) and saves about 0.1-0.3 ms
     of ``predict``'s 0.3-1 ms per decision. Other models use ``predict``.
 
+    With the ``redundancy`` encodings (``Box(18,)``; ``Discrete(16 K L)`` with ``L``
+    ``null_levels``) the decoded native action carries the ``null_motion`` parameter too.
+
     Args:
         model: The trained model (``predict(obs, deterministic=..., [action_masks=...])``).
         deterministic: Passed to ``predict``.
         name: Name in tables (default the model's class name).
         obs_normalizer: A ``VecNormalize`` whose ``normalize_obs`` applies to observations
             (default: ``model.get_vec_normalize_env()``, None without normalisation).
+        null_levels: The ``null_motion`` levels of a discrete encoding trained with
+            ``redundancy=True`` (:class:`~wag_gym.envs.encodings.DiscreteActions`), else None.
     """
 
     model: object
     deterministic: bool = True
     name: str = ""
     obs_normalizer: object | None = None
+    null_levels: tuple[float, ...] | None = None
     n_evaluations: int | None = field(default=None, init=False)
     planned_cost: float | None = field(default=None, init=False)
 
@@ -146,10 +152,17 @@ class SB3Policy:
         from gymnasium import spaces
 
         space = self.model.action_space
-        if isinstance(space, spaces.Discrete) and space.n % N_MODES == 0 and space.n > N_MODES:
-            self.encoding, self.bins = "discrete", int(space.n) // N_MODES
-        elif isinstance(space, spaces.Box) and space.shape == (N_MODES + 1,):
+        levels = 1 if self.null_levels is None else len(self.null_levels)
+        self.redundancy = self.null_levels is not None
+        if (
+            isinstance(space, spaces.Discrete)
+            and space.n % (N_MODES * levels) == 0
+            and space.n // (N_MODES * levels) >= 2
+        ):
+            self.encoding, self.bins = "discrete", int(space.n) // (N_MODES * levels)
+        elif isinstance(space, spaces.Box) and space.shape in ((N_MODES + 1,), (N_MODES + 2,)):
             self.encoding, self.bins = "box", 0
+            self.redundancy = space.shape == (N_MODES + 2,)
         elif isinstance(space, spaces.Tuple):
             self.encoding, self.bins = "native", 0
         else:
@@ -204,7 +217,7 @@ class SB3Policy:
         if self.maskable:
             masks = native_masks
             if self.encoding == "discrete":
-                masks = np.repeat(masks, self.bins)
+                masks = np.repeat(masks, self.bins * (len(self.null_levels or ()) or 1))
             kwargs["action_masks"] = masks
         if self._forward:
             action = self._masked_mode(obs, kwargs["action_masks"])
@@ -213,9 +226,9 @@ class SB3Policy:
         from wag_gym.envs.encodings import decode_box, decode_discrete, native_action_of
 
         if self.encoding == "discrete":
-            return native_action_of(*decode_discrete(action, self.bins))
+            return native_action_of(*decode_discrete(action, self.bins, self.null_levels))
         if self.encoding == "box":
-            return native_action_of(*decode_box(action, native_masks))
+            return native_action_of(*decode_box(action, native_masks, self.redundancy))
         return action
 
     def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
@@ -340,8 +353,21 @@ def load_agent(run: str | Path, deterministic: bool = True, name: str | None = N
             normalizer = pickle.load(fh)  # VecNormalize without its venv: normalize_obs only
         normalizer.training = False
         normalizer.norm_reward = False
+    import gymnasium as gym
+
+    import wag_gym  # noqa: F401  (registers the ids)
+
+    env_kwargs = {
+        **gym.spec(canonical_id(config["env_id"])).kwargs,
+        **(config.get("env_kwargs") or {}),
+    }
+    levels = env_kwargs.get("null_levels") if env_kwargs.get("redundancy") else None
     return SB3Policy(
-        model, deterministic=deterministic, name=name or config["algo"], obs_normalizer=normalizer
+        model,
+        deterministic=deterministic,
+        name=name or config["algo"],
+        obs_normalizer=normalizer,
+        null_levels=None if levels is None else tuple(float(v) for v in levels),
     )
 
 
