@@ -170,6 +170,12 @@ class SB3Policy:
                 f"cannot decode the action space {space} of {type(self.model).__name__}: "
                 f"expected Discrete(16 K), Box(17,) or the native Tuple of WholeArmGrasp-v0"
             )
+        from wag_gym.envs import encodings  # bound once: act() runs at every decision
+
+        self._native = encodings.native_action_of
+        self._decode = {"discrete": encodings.decode_discrete, "box": encodings.decode_box}.get(
+            self.encoding
+        )
         self.name = self.name or type(self.model).__name__
         if self.obs_normalizer is None and hasattr(self.model, "get_vec_normalize_env"):
             self.obs_normalizer = self.model.get_vec_normalize_env()
@@ -223,12 +229,10 @@ class SB3Policy:
             action = self._masked_mode(obs, kwargs["action_masks"])
         else:
             action, _ = self.model.predict(obs, **kwargs)
-        from wag_gym.envs.encodings import decode_box, decode_discrete, native_action_of
-
         if self.encoding == "discrete":
-            return native_action_of(*decode_discrete(action, self.bins, self.null_levels))
+            return self._native(*self._decode(action, self.bins, self.null_levels))
         if self.encoding == "box":
-            return native_action_of(*decode_box(action, native_masks, self.redundancy))
+            return self._native(*self._decode(action, native_masks, self.redundancy))
         return action
 
     def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:

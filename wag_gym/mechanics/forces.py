@@ -19,7 +19,7 @@ import numpy as np
 import qpsolvers
 from numba import njit
 
-from wag_gym.mechanics.linalg import det_small, gram, matvec, rmatvec, solve_small
+from wag_gym.mechanics.linalg import cross_product_3x4, gram, matvec, rmatvec, solve_small
 
 __all__ = [
     "solve_forces_closed_form",
@@ -68,16 +68,7 @@ def solve_forces_closed_form(GAmu, B, rhs, n_s, n_r):
     if not ok:
         return np.zeros(m), FORCE_RANK, -1
     f0 = rmatvec(GAmu, y)
-    n = np.empty(4)
-    sub = np.empty((3, 3))
-    for i in range(4):
-        c = 0
-        for j in range(4):
-            if j != i:
-                for r in range(3):
-                    sub[r, c] = GAmu[r, j]
-                c += 1
-        n[i] = (-1.0) ** i * det_small(sub)
+    n = cross_product_3x4(GAmu)
     nn = np.sqrt(np.sum(n * n))
     if nn == 0.0:
         return f0, FORCE_RANK, -1

@@ -28,6 +28,7 @@ from wag_gym.mechanics.contact import (
     contact_kinematics,
 )
 from wag_gym.mechanics.linalg import (
+    cross_product_3x4,
     gram,
     matvec,
     min_principal_minor,
@@ -232,20 +233,7 @@ def null_direction(p, codes, q, theta, C):
         for c in range(4):
             row += JA[r, c] * JA[r, c]
         scale *= np.sqrt(row)
-    M = np.empty((3, 3))
-    for j in range(4):
-        cc = 0
-        for c in range(4):
-            if c != j:
-                for r in range(3):
-                    M[r, cc] = JA[r, c]
-                cc += 1
-        d = (
-            M[0, 0] * (M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1])
-            - M[0, 1] * (M[1, 0] * M[2, 2] - M[1, 2] * M[2, 0])
-            + M[0, 2] * (M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0])
-        )
-        n[j] = d if j % 2 == 0 else -d
+    n = cross_product_3x4(JA)
     norm = np.sqrt(np.sum(n * n))
     if not norm > 1e-9 * scale:  # rank-deficient J_A: no 1-D null space
         return np.zeros(4)

@@ -131,6 +131,29 @@ def det_small(A):
 
 
 @njit(cache=True, error_model="numpy")
+def cross_product_3x4(A):
+    """Generalized cross product of the three rows of a 3x4 matrix.
+
+    ``n_j = (-1)^j det(A without column j)``: orthogonal to every row, zero when ``A`` has rank
+    below 3, so it spans the null space of a full-rank ``A``.
+
+    Returns:
+        Shape (4,), not normalised.
+    """
+    n = np.empty(4)
+    sub = np.empty((3, 3))
+    for i in range(4):
+        c = 0
+        for j in range(4):
+            if j != i:
+                for r in range(3):
+                    sub[r, c] = A[r, j]
+                c += 1
+        n[i] = (-1.0) ** i * det_small(sub)
+    return n
+
+
+@njit(cache=True, error_model="numpy")
 def sym_eig_min_max(S):
     """Smallest and largest eigenvalue of a small symmetric matrix (cyclic Jacobi rotations).
 
