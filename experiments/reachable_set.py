@@ -1,7 +1,7 @@
 """The reachable set of the wide task family: which fraction of its draws each capability solves.
 
 ``python -m experiments.reachable_set [--config experiments/configs/reachable_set.yaml]
-[--out results/reachable_set] [--quick]`` draws ``n_draws`` tasks of the wide family
+[--out results/reachable_set] [--quick] [--seeds A:B]`` draws ``n_draws`` tasks of the wide family
 (:func:`wag_gym.envs.task_family.seeded_wide_task`, seeds ``seed0 .. seed0 + n_draws - 1``: not
 filtered by what any plan reaches, only by an admissible initial grasp) and runs every capability
 of the registry :data:`CAPABILITIES` on each. A capability is one function of a draw that says
@@ -16,8 +16,17 @@ whether some plan of its kind reaches the goal:
 (iii) ``modes``: every mode sequence on a grid with today's event rule
       (:func:`~baselines.policies.exhaustive_search`) from the derived grasp; ``modes_grasps``
       (iii+) the same from the first ``modes_grasps`` grasps of (ii), the derived one first;
-(iv)-(vii) event decisions, redundancy, switching on the move, release and re-grasp: not yet
-      implemented (registered without a function; the table lists them so).
+(iv)  ``event_decisions``: (iii+) or, failing it, :func:`baselines.search.decision_search` on
+      the environment with ``event_rule="decide"`` (a touch ends the segment and every mode of
+      the new contact set is tried) from the same grasps, ``decision_max_evaluations`` each;
+(v)   ``redundancy``: (iv) or the same search with ``redundancy=True`` as well (``null_levels``
+      of the null-space parameter for RS and 3S modes);
+(vi)  ``switch_on_move``: (v) or the same search with ``switch_on_move=True`` as well;
+(vii) release and re-grasp: not yet implemented (registered without a function; the table
+      lists it so).
+
+Each of (iv)-(vi) adds one decision to the previous lever, so it solves what the previous one
+solves (such a draw is not searched again: its plan reads ``as <lever>``) and searches the rest.
 
 Every segment is judged as the environment judges it (the pre-check of (22)-(28) and eq. 32 at
 rest at its start, the inverse problem, the torque limit). The searches stop at the first plan
@@ -76,7 +85,11 @@ _KEYS = {
     "modes_max_evaluations": int,
     "modes_grasps": int,
     "modes_grasps_max_evaluations": int,
+    "decision_max_evaluations": int,
 }
+
+#: Every key of the study's config: the numbers above and the list ``null_levels``.
+CONFIG_KEYS = (*_KEYS, "null_levels")
 
 
 @dataclass
@@ -135,6 +148,11 @@ class _BestAttempt:
                 "mode": mode,
             }
 
+    def from_info(self, mode, t_start, t_end, info) -> None:
+        """The observer of :func:`baselines.search.decision_search` (a failed decision)."""
+        link = None if info["failure_link"] < 0 else info["failure_link"]
+        self._offer(info["failure_code"], link, info["failure_time"], t_start, t_end, mode)
+
     def __call__(self, mode, t_start, t_end, seg, report) -> None:
         from wag_gym.failures import FailureCode
 
@@ -174,7 +192,8 @@ def _combine(results: list[tuple], wall: float) -> LeverResult:
     complete = all(r.complete for r, _, _ in results)
     for r, _, g in results:
         if r.found:
-            plan = {"grasp": g, "modes": r.modes, "switch_times": r.switch_times}
+            times = [round(float(t), 6) for t in r.switch_times]
+            plan = {"grasp": g, "modes": r.modes, "switch_times": times}
             return LeverResult(True, None, n_eval, wall, plan, complete)
     fails = [(f, g) for _, f, g in results if f is not None]
     best = None
@@ -227,6 +246,66 @@ def _modes_grasps(ctx: dict, cfg: dict) -> LeverResult:
     return _modes_from(ctx, cfg, cfg["modes_grasps"], cfg["modes_grasps_max_evaluations"])
 
 
+#: The environment arguments of the levers (iv)-(vi), each adding one decision to the previous.
+_DECISION_LEVERS = {
+    "event_decisions": {"event_rule": "decide"},
+    "redundancy": {"event_rule": "decide", "redundancy": True},
+    "switch_on_move": {"event_rule": "decide", "redundancy": True, "switch_on_move": True},
+}
+
+
+def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
+    """Lever ``key`` of :data:`_DECISION_LEVERS`: the union of the previous capability and
+    :func:`baselines.search.decision_search` on the env with the lever's arguments, from the
+    first ``modes_grasps`` grasps of (ii) (``decision_max_evaluations`` per grasp). A draw the
+    previous capability solved is solved (its plan is one of this lever's plans) and not
+    searched again."""
+
+    def run(ctx: dict, cfg: dict) -> LeverResult:
+        from baselines.search import decision_search
+        from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+
+        start = time.perf_counter()
+        prev = ctx["results"][_previous(key)]
+        if prev.solved:
+            return LeverResult(True, None, 0, 0.0, {"inherited": _previous(key)}, True)
+        task = ctx["task"]
+        env = WholeArmGraspEnv(
+            physics="model",
+            torque_limit=cfg["torque_limit"],
+            min_segment=cfg["min_segment"],
+            max_decisions=cfg["max_segments"],
+            **_DECISION_LEVERS[key],
+        )
+        out = []
+        for g, cand in enumerate(ctx["grasps"][: cfg["modes_grasps"]]):
+            env.reset(options={"task": task, "grasp": cand})
+            observer = _BestAttempt(cfg["torque_limit"], task.t_goal)
+            res = decision_search(
+                env,
+                grid=cfg["modes_grid"],
+                null_levels=cfg["null_levels"],
+                max_evaluations=cfg["decision_max_evaluations"],
+                first_found=True,
+                observer=observer.from_info,
+            )
+            out.append((res, observer.best, g))
+            if res.found:
+                break
+        lever = _combine(out, time.perf_counter() - start)
+        if lever.plan is not None:
+            res = out[-1][0]
+            lever.plan.update(null_motions=res.null_motions, touches=res.touches)
+        return lever
+
+    return run
+
+
+def _previous(key: str) -> str:
+    keys = [c.key for c in CAPABILITIES]
+    return keys[keys.index(key) - 1]
+
+
 #: The capabilities in table order; a lever is one function added here.
 CAPABILITIES: tuple[Capability, ...] = (
     Capability("rolling_1", "(i) all-rolling, one segment, derived grasp", _rolling_1),
@@ -241,9 +320,11 @@ CAPABILITIES: tuple[Capability, ...] = (
         "(iii+) mode sequences, today's event rule, the (ii) grasps",
         _modes_grasps,
     ),  # fmt: skip
-    Capability("event_decisions", "(iv) + event decisions", None),
-    Capability("redundancy", "(v) + redundancy", None),
-    Capability("switch_on_move", "(vi) + switching on the move", None),
+    Capability(
+        "event_decisions", "(iv) + event decisions", _decisions("event_decisions")
+    ),  # fmt: skip
+    Capability("redundancy", "(v) + redundancy", _decisions("redundancy")),
+    Capability("switch_on_move", "(vi) + switching on the move", _decisions("switch_on_move")),
     Capability("regrasp", "(vii) + release and re-grasp", None),
 )
 
@@ -320,10 +401,12 @@ def evaluate_draw(seed: int, cfg: dict) -> dict:
         "draw_time": t_draw,
         "levers": {},
     }
+    ctx["results"] = {}
     for cap in CAPABILITIES:
         if cap.run is None:
             continue
         r = cap.run(ctx, cfg)
+        ctx["results"][cap.key] = r
         rec["levers"][cap.key] = {
             "solved": r.solved,
             "failure": r.failure,
@@ -355,6 +438,20 @@ def _check_config(cfg: dict) -> dict:
             what = "integer" if kind is int else "number"
             raise UsageError(f"config {cfg['path']!r}: {key} must be a {sign} {what}, got {v!r}")
         out[key] = kind(v)
+    levels = cfg.get("null_levels")
+    if not (
+        isinstance(levels, list)
+        and levels
+        and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and -1.0 <= v <= 1.0
+            for v in levels
+        )
+    ):
+        raise UsageError(
+            f"config {cfg['path']!r}: null_levels must be a non-empty list of numbers in "
+            f"[-1, 1], got {levels!r}"
+        )
+    out["null_levels"] = [float(v) for v in levels]
     return out
 
 
@@ -549,6 +646,22 @@ _CSV_FIELDS = [
 ]  # fmt: skip
 
 
+def _plan_text(plan: dict | None) -> str:
+    """``grasp g: modes @ switch times [null levels] (touches)``, or which lever it came from."""
+    if plan is None:
+        return ""
+    if "inherited" in plan:
+        return f"as {plan['inherited']}"
+    text = f"grasp {plan['grasp']}: {' '.join(plan['modes'])} @ " + " ".join(
+        f"{t:g}" for t in plan["switch_times"]
+    )
+    if any(plan.get("null_motions", ())):
+        text += " null " + " ".join(f"{v:g}" for v in plan["null_motions"])
+    if plan.get("touches"):
+        text += f" ({plan['touches']} touch stops)"
+    return text
+
+
 def _write_csv(records: list[dict], path: Path) -> None:
     keys = [c.key for c in CAPABILITIES if c.run is not None]
     with path.open("w", newline="") as fh:
@@ -565,20 +678,22 @@ def _write_csv(records: list[dict], path: Path) -> None:
                 lev = r["levers"][k]
                 f = lev["failure"] or {}
                 plan = lev["plan"]
-                ptxt = (
-                    ""
-                    if plan is None
-                    else f"grasp {plan['grasp']}: {' '.join(plan['modes'])} @ "
-                    + " ".join(f"{t:g}" for t in plan["switch_times"])
-                )
+                ptxt = _plan_text(plan)
                 row += [int(lev["solved"]), f.get("name", ""), f.get("link", ""),
                         f.get("time", ""), f.get("progress", ""), lev["n_evaluations"],
                         round(lev["wall_time"], 3), ptxt]  # fmt: skip
             w.writerow(row)
 
 
-def run(cfg: dict, out: str | Path, command: str, progress: bool = True) -> dict:
-    """Run the study with a checked config (:func:`_check_config`) and write the outputs."""
+def run(
+    cfg: dict, out: str | Path, command: str, progress: bool = True, part: range | None = None
+) -> dict:
+    """Run the study with a checked config (:func:`_check_config`) and write the outputs.
+
+    ``part``: only these seeds of the config's (a shard; shards run in separate processes into
+    separate directories, whose ``records.jsonl`` concatenated into one directory make a full
+    run there resume every draw).
+    """
     from tqdm import tqdm
 
     from experiments.provenance import file_sha256, machine_info, utc_now
@@ -588,6 +703,14 @@ def run(cfg: dict, out: str | Path, command: str, progress: bool = True) -> dict
     settings = _check_config(cfg)
     sha = file_sha256(cfg["path"]) if Path(cfg["path"]).is_file() else ""
     seeds = list(range(settings["seed0"], settings["seed0"] + settings["n_draws"]))
+    if part is not None:
+        outside = [s for s in part if s not in seeds]
+        if outside or not len(part):
+            raise ValueError(
+                f"--seeds must be a non-empty range within the config's seeds "
+                f"{seeds[0]}..{seeds[-1]}, got {part.start}:{part.stop}"
+            )
+        seeds = list(part)
     key = {"config_sha256": sha, "quick": cfg.get("quick", False), "settings": settings}
     jl = out / "records.jsonl"
     done: dict[int, dict] = {}
@@ -653,15 +776,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="results/reachable_set", help="output directory")
     parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--seeds", default=None, metavar="A:B", help="only seeds A..B-1 of the config (a shard)"
+    )
     try:
         args = parser.parse_args(argv)
-        cfg = load_config(args.config, _KEYS, args.quick)
+        cfg = load_config(args.config, CONFIG_KEYS, args.quick)
         _check_config(cfg)
         out = writable_dir(args.out)
         command = "python -m experiments.reachable_set" + (" --quick" if args.quick else "")
         if args.config != str(REACHABLE_CONFIG):
             command += f" --config {cfg['path']}"
-        s = run(cfg, out, command, progress=not args.no_progress)
+        part = None
+        if args.seeds is not None:
+            a, sep, b = args.seeds.partition(":")
+            if not (sep and a.strip().isdigit() and b.strip().isdigit()):
+                raise ValueError(f"--seeds must be A:B with integers A < B, got {args.seeds!r}")
+            part = range(int(a), int(b))
+            command += f" --seeds {args.seeds}"
+        s = run(cfg, out, command, progress=not args.no_progress, part=part)
     except (ValueError, OSError) as exc:
         return report(exc)
     fr = ", ".join(

@@ -23,7 +23,7 @@ from wag_gym.grasp import admissible_grasps, initial_grasp
 
 
 def _cfg(**changes) -> dict:
-    cfg = load_config(rs.REACHABLE_CONFIG, rs._KEYS, quick=True)
+    cfg = load_config(rs.REACHABLE_CONFIG, rs.CONFIG_KEYS, quick=True)
     cfg.update(changes)
     return rs._check_config(cfg)
 
@@ -92,13 +92,11 @@ def test_wide_family_is_not_filtered_by_rolling_solvability():
 
 def test_capability_registry_lists_every_lever_in_order():
     keys = [c.key for c in rs.CAPABILITIES]
-    assert keys[:3] == ["rolling_1", "rolling_grasps", "modes"]
-    assert [c.key for c in rs.CAPABILITIES if c.run is None] == [
-        "event_decisions",
-        "redundancy",
-        "switch_on_move",
-        "regrasp",
-    ]
+    assert keys == [
+        "rolling_1", "rolling_grasps", "modes", "modes_grasps",
+        "event_decisions", "redundancy", "switch_on_move", "regrasp",
+    ]  # fmt: skip
+    assert [c.key for c in rs.CAPABILITIES if c.run is None] == ["regrasp"]
 
 
 @pytest.fixture(scope="module")
@@ -123,12 +121,19 @@ def test_quick_cli_writes_its_files_and_is_monotone(quick_run):
             assert r["rolling_grasps_solved"] == "1" and r["modes_solved"] == "1"
         if r["modes_solved"] == "1":
             assert r["modes_grasps_solved"] == "1"  # the derived grasp is the first tried
-        for k in ("rolling_1", "rolling_grasps", "modes", "modes_grasps"):
+        levers = ["rolling_1", "rolling_grasps", "modes", "modes_grasps",
+                  "event_decisions", "redundancy", "switch_on_move"]  # fmt: skip
+        for k in levers:
             if r[f"{k}_solved"] == "0":
                 assert r[f"{k}_failure"], (k, r)  # an unsolved lever names its failure
+        for prev, k in zip(levers[3:], levers[4:]):  # (iv)-(vi) each extend the previous lever
+            if r[f"{prev}_solved"] == "1":
+                assert r[f"{k}_solved"] == "1" and r[f"{k}_evaluations"] == "0"
+            else:  # searched on the env's decisions: it spent evaluations
+                assert int(r[f"{k}_evaluations"]) > 0
     assert n_solved_i >= 1  # the quick draws include a solved one, so the check is not vacuous
     table = (out / "table.md").read_text()
-    assert table.count("not yet implemented") == 4
+    assert table.count("not yet implemented") == 1
     assert s["monotone"] == {
         "rolling_1 within rolling_grasps": True,
         "rolling_1 within modes": True,

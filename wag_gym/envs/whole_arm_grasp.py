@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from dataclasses import dataclass
@@ -13,7 +14,7 @@ from gymnasium import spaces
 from wag_gym.envs.physics import SegmentOutcome, make_physics
 from wag_gym.envs.rendering import HumanWindow, check_render_size, render_frame
 from wag_gym.failures import FailureCode
-from wag_gym.grasp import Grasp, initial_grasp
+from wag_gym.grasp import Grasp, GraspCandidate, initial_grasp
 from wag_gym.mechanics.feasibility import (
     check_feasibility,
     check_feasibility_batch,
@@ -37,6 +38,13 @@ __all__ = ["WholeArmGraspEnv", "Segment"]
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random")
 _EVENT_RULES = ("join", "decide")
+
+#: The attributes that make up an episode's state (:meth:`WholeArmGraspEnv.snapshot`).
+_EPISODE_STATE = (
+    "t", "decisions", "theta", "theta_dot", "mode", "q_measured", "theta_measured",
+    "theta_dot_measured", "contact_positions", "episode_cost", "segments", "_touch", "_poly",
+    "_contacts_after", "_end_slip", "_status",
+)  # fmt: skip
 #: Why ``step`` refuses, by the env's status (``"running"``: it steps).
 _NOT_RUNNING = {
     "new": "step() called before reset(); call reset() first",
@@ -202,7 +210,10 @@ class WholeArmGraspEnv(gym.Env):
     the paper's task exactly (deterministic). With ``task_family="random"`` (or the id
     ``WholeArmGraspRandom-v0``) each reset draws a task of :mod:`wag_gym.envs.task_family` from
     ``np_random``; ``reset(options={"task_family": "random"})`` or ``options={"task_seed": n}``
-    (task ``n`` of the family) or ``options={"task": TaskParams(...)}`` select per episode.
+    (task ``n`` of the family) or ``options={"task": TaskParams(...)}`` select per episode;
+    ``options={"task": ..., "grasp": g}`` starts that task from another admissible grasp ``g``
+    (a :class:`~wag_gym.grasp.Grasp` or :class:`~wag_gym.grasp.GraspCandidate`, e.g. of
+    :func:`wag_gym.grasp.admissible_grasps`).
 
     ## Episode End
     *Termination*: the segment reached ``t_goal`` (success when the object is within
@@ -214,7 +225,9 @@ class WholeArmGraspEnv(gym.Env):
     more than the executor's tolerance (10 mm, 5 deg). *Truncation* never happens: the decision
     cap forces the last segment to ``t_goal``, so every episode terminates within
     ``max_decisions`` steps. Every failure has a :class:`~wag_gym.failures.FailureCode` in
-    ``info["failure_code"]`` (0 on success).
+    ``info["failure_code"]`` (0 on success), the time of the failure in ``info["failure_time"]``
+    [s] (the decision's time for a mode refused at ``t_j``) and the failing link, if any, in
+    ``info["failure_link"]`` (-1 for none).
 
     ``step`` raises ``RuntimeError`` with the reason when the env cannot step: before the first
     ``reset``, after termination, after ``close`` and in an unpickled PyBullet copy (its
@@ -256,7 +269,9 @@ class WholeArmGraspEnv(gym.Env):
       behaviour; ``env.unwrapped`` is the native env). Issue 14 added ``event_rule``,
       ``redundancy`` and ``switch_on_move`` (defaults: unchanged behaviour), ``info["touch"]``
       and ``info["null_motion"]``, ``FailureCode.SWITCH_REFUSED`` and the experimental
-      ``WholeArmGraspDexterous*-v0`` ids.
+      ``WholeArmGraspDexterous*-v0`` ids; then ``info["failure_time"]``/``["failure_link"]``,
+      :meth:`mode_refusal`, :meth:`snapshot`/:meth:`restore`, :meth:`planning_copy` and
+      :attr:`continuing` for searches over decisions.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -360,7 +375,8 @@ class WholeArmGraspEnv(gym.Env):
         Args:
             seed: Seeds ``np_random`` (used by the randomized family only).
             options: ``{"task_family": "default" | "random"}``, ``{"task_seed": int}`` or
-                ``{"task": TaskParams}``.
+                ``{"task": TaskParams}``, optionally with ``"grasp"`` (an admissible grasp of that
+                task).
 
         Returns:
             ``(observation, info)``.
@@ -408,6 +424,7 @@ class WholeArmGraspEnv(gym.Env):
             if not success:
                 failure, code = FailureCode.GOAL_MISSED.describe(), FailureCode.GOAL_MISSED
                 penalty = self.failure_penalty
+                info["failure_time"] = self.t
         self.episode_cost += cost + penalty
         terminated = bool(failure) or self.t >= self.task.t_goal
         if terminated:
@@ -455,7 +472,7 @@ class WholeArmGraspEnv(gym.Env):
             mask[counted] = verdicts == 0
         elif len(counted):  # a moving state: per mode (its own inelastic touch, switch rule)
             for i in counted:
-                mask[i] = self._mode_refusal(decode_mode(int(i), self.contacts))[1] == 0
+                mask[i] = self.mode_refusal(decode_mode(int(i), self.contacts))[1] == 0
         if not mask.any():
             mask[counted if len(counted) else canon] = True
         return mask
@@ -491,6 +508,77 @@ class WholeArmGraspEnv(gym.Env):
             self._status = "unpickled"
 
     # ------------------------------------------------------------------ planning interface
+    def snapshot(self) -> dict:
+        """The episode's state, for a search that tries several decisions from one state.
+
+        With ``physics="model"`` the state is the whole world: :meth:`restore` of a snapshot makes
+        the next :meth:`step` give exactly what it would have given when the snapshot was taken.
+        A PyBullet world cannot be rewound this way: plan on :meth:`planning_copy`.
+
+        Returns:
+            An opaque dict for :meth:`restore` (arrays copied).
+
+        Raises:
+            RuntimeError: with PyBullet physics, or before ``reset`` / after ``close``.
+        """
+        if self.physics != "model":
+            raise RuntimeError(
+                "snapshot() needs physics='model' (a PyBullet world cannot be rewound); "
+                "search on env.planning_copy() instead"
+            )
+        if self._status not in ("running", "terminated"):
+            raise RuntimeError(f"snapshot() needs a reset env (status {self._status!r})")
+        state = {k: getattr(self, k) for k in _EPISODE_STATE}
+        for k, v in state.items():
+            if isinstance(v, np.ndarray):
+                state[k] = v.copy()
+        state["segments"] = list(self.segments)
+        return state
+
+    def restore(self, state: dict) -> None:
+        """Return to a state taken by :meth:`snapshot` of this episode (model physics).
+
+        Raises:
+            RuntimeError: with PyBullet physics.
+            ValueError: for a dict that is not a snapshot.
+        """
+        if self.physics != "model":
+            raise RuntimeError("restore() needs physics='model' (see snapshot())")
+        if not isinstance(state, dict) or set(state) != set(_EPISODE_STATE):
+            raise ValueError("restore() takes a dict returned by snapshot()")
+        for k, v in state.items():
+            setattr(self, k, v.copy() if isinstance(v, np.ndarray) else v)
+        self.segments = list(state["segments"])
+
+    def planning_copy(self) -> WholeArmGraspEnv:
+        """A model-physics copy of this env in its current state (task, grasp, episode so far).
+
+        The copy has the same arguments and the analytic model as its world, so that a policy
+        can search decisions on it (:meth:`snapshot` / :meth:`restore`) and replay the chosen
+        ones here; no rendering, and the original is untouched.
+
+        Raises:
+            RuntimeError: before ``reset`` or after ``close``.
+        """
+        if self._status not in ("running", "terminated"):
+            raise RuntimeError(f"planning_copy() needs a reset env (status {self._status!r})")
+        twin = copy.copy(self)
+        twin.physics = "model"
+        twin.render_mode = None
+        twin._window = HumanWindow(self.metadata["render_fps"])
+        twin._physics = make_physics("model", None, self.solver_settings, self.min_segment)
+        twin._physics.reset(self.task, self.grasp.theta, self.mode)
+        twin.segments = list(self.segments)
+        twin._np_random = copy.deepcopy(self._np_random)  # the copy never advances ours
+        return twin
+
+    @property
+    def continuing(self) -> bool:
+        """True right after a stopping touch (``event_rule="decide"``): the next decision
+        chooses the new contact set's mode and continues the stopped segment's polynomial (its
+        switching fraction is ignored)."""
+        return self._touch is not None
+
     @property
     def failure_penalty(self) -> float:
         """Raw cost added on failure (default: the largest cost of any successful episode)."""
@@ -570,7 +658,7 @@ class WholeArmGraspEnv(gym.Env):
         self, mode: ContactMode, t_next: float, null_motion: float, info: dict
     ) -> tuple[PlanResult | None, str, FailureCode]:
         """Check the mode at ``t_j`` ((22)-(28), eq. 32), solve the segment, test the torques."""
-        failure, code = self._mode_refusal(mode)
+        failure, code = self.mode_refusal(mode)
         if failure:
             return None, failure, code
         kwargs: dict = {}
@@ -610,9 +698,12 @@ class WholeArmGraspEnv(gym.Env):
         if not plan.feasible:
             f = plan.failure
             where = "" if f.link is None else f" (link {f.link})"
+            info.update(failure_time=float(f.time), failure_link=-1 if f.link is None else f.link)
             return plan, f"{f.condition}{where} at t={f.time:.3f}", FailureCode(f.code)
         peak = float(np.abs(plan.tau).max()) if len(plan.tau) else 0.0
         if peak > self.torque_limit:
+            first = int(np.argmax(np.abs(plan.tau).max(axis=1) > self.torque_limit))
+            info["failure_time"] = float(plan.t[first])
             return (
                 plan,
                 (f"torque {peak:.1f} N m exceeds torque_limit {self.torque_limit}"),
@@ -620,9 +711,11 @@ class WholeArmGraspEnv(gym.Env):
             )
         return plan, "", FailureCode.NONE
 
-    def _mode_refusal(self, mode: ContactMode) -> tuple[str, FailureCode]:
+    def mode_refusal(self, mode: ContactMode | str) -> tuple[str, FailureCode]:
         """Why ``mode`` cannot start now (``("", NONE)`` if it can): (22)-(28) and eq. 32 at the
-        current state (moving: after the mode's inelastic touch), then the switch rule."""
+        current state (moving: after the mode's inelastic touch), then the switch rule. The
+        verdict of :meth:`action_masks` and of :meth:`step`'s check, mode by mode."""
+        mode = ContactMode.parse(mode)
         if not self._moving:
             report = check_feasibility(mode=mode, **self._check_args())
         else:
@@ -733,11 +826,21 @@ class WholeArmGraspEnv(gym.Env):
     def _check_options(options: dict | None) -> dict:
         """The reset options, validated before anything changes."""
         options = dict(options or {})
-        unknown = set(options) - {"task_family", "task_seed", "task"}
+        unknown = set(options) - {"task_family", "task_seed", "task", "grasp"}
         if unknown:
             raise ValueError(
-                f"unknown reset options {sorted(unknown)}; expected task_family, task_seed or task"
+                f"unknown reset options {sorted(unknown)}; expected task_family, task_seed or "
+                "task (with an optional grasp)"
             )
+        if "grasp" in options:
+            g = options["grasp"]
+            if "task" not in options:
+                raise ValueError("options['grasp'] needs options['task'] (the grasp of that task)")
+            if not isinstance(g, (Grasp, GraspCandidate)):
+                raise ValueError(
+                    "options['grasp'] must be a Grasp or GraspCandidate of wag_gym.grasp, "
+                    f"got {type(g).__name__}"
+                )
         if options.get("task_family", "default") not in _TASK_FAMILIES:
             raise ValueError(
                 f"task_family must be 'default' or 'random', got {options['task_family']!r}"
@@ -756,7 +859,8 @@ class WholeArmGraspEnv(gym.Env):
         from wag_gym.envs.task_family import sample_task, seeded_task
 
         if "task" in options:
-            return options["task"], initial_grasp(options["task"])
+            grasp = options.get("grasp")
+            return options["task"], grasp if grasp is not None else initial_grasp(options["task"])
         if "task_seed" in options:
             return seeded_task(int(options["task_seed"]))
         if options.get("task_family", self.task_family) == "random":
@@ -863,6 +967,8 @@ class WholeArmGraspEnv(gym.Env):
             "is_success": False,
             "touch": "",
             "null_motion": 0.0,
+            "failure_time": self.t,
+            "failure_link": -1,
         }
         info.update(overrides)
         return info

@@ -56,7 +56,9 @@ class Policy:
         raise NotImplementedError
 
 
-def native_action(env, mode: ContactMode | str, t_next: float) -> NativeAction:
+def native_action(
+    env, mode: ContactMode | str, t_next: float, null_motion: float = 0.0
+) -> NativeAction:
     """The native action that requests ``mode`` up to the switching time ``t_next``.
 
     The fraction ``env.fraction_for(t_next)`` is rounded *down* to float32, so the executed time
@@ -68,9 +70,11 @@ def native_action(env, mode: ContactMode | str, t_next: float) -> NativeAction:
         mode: The requested mode (canonical or the paper's alias); the action's mode index is
             :func:`wag_gym.modes.mode_index` of it.
         t_next: Desired next switching time [s]; ``>= t_goal`` means the final segment.
+        null_motion: The redundancy parameter in [-1, 1] (used when ``env.redundancy``).
 
     Returns:
-        ``(mode index, np.array([u], float32))``.
+        ``(mode index, np.array([u], float32))``, or ``(mode index, np.array([u, null_motion],
+        float32))`` when ``env.redundancy``.
 
     Raises:
         ValueError: if ``t_next`` is before ``env.t + env.min_segment``.
@@ -79,4 +83,6 @@ def native_action(env, mode: ContactMode | str, t_next: float) -> NativeAction:
     u32 = np.float32(u)
     if float(u32) > u:
         u32 = np.nextafter(u32, np.float32(0.0))
+    if getattr(env, "redundancy", False):
+        return mode_index(mode), np.array([u32, null_motion], dtype=np.float32)
     return mode_index(mode), np.array([u32], dtype=np.float32)
