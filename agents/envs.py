@@ -117,12 +117,18 @@ def make_eval_env(env_id: str, settings: RunSettings) -> gym.Env:
 def eval_task_seeds(env_id: str, settings: RunSettings) -> list[int | None]:
     """The evaluation tasks: held-out seeds of the random family, or the default task once.
 
-    The family is the id's registered ``task_family`` unless ``env_kwargs`` override it.
+    The family is the id's registered ``task_family`` unless ``env_kwargs`` override it. On the
+    dexterous tier they are the first ``eval.n_episodes`` tasks of its ``train`` split: the
+    ``held_out`` split is the benchmark's, and choosing checkpoints on it would leak.
 
     Raises:
         UsageError: if the held-out seeds overlap the training pool ``0 .. task_pool - 1``.
     """
     kwargs = {**gym.spec(canonical_id(env_id)).kwargs, **settings.env_kwargs}
+    if kwargs.get("task_family") == "dexterous":
+        from wag_gym.envs.task_family import dexterous_split
+
+        return list(dexterous_split("train")[: settings.eval.n_episodes])
     if kwargs.get("task_family", "default") != "random":
         return [None]
     start, pool = settings.eval.task_seed_start, kwargs.get("task_pool") or 0

@@ -67,6 +67,7 @@ __all__ = [
     "ExhaustiveResult",
     "exhaustive_search",
     "all_rolling",
+    "answer_touch",
     "segment_ok",
     "make_policy",
     "POLICY_KINDS",
@@ -156,6 +157,8 @@ class FixedPolicy(Policy):
         self._k = 0
 
     def act(self, obs: np.ndarray, env) -> NativeAction:
+        if env.continuing:
+            return answer_touch(env)
         mode = _rolling_or_first(env)
         self._k += 1
         t_next = env.task.t_goal * self._k / self.n_segments
@@ -163,7 +166,18 @@ class FixedPolicy(Policy):
 
 
 def _decode(index: int, env) -> ContactMode:
-    return decode_mode(index, env.mode.contacts)
+    return decode_mode(index, env.contacts)
+
+
+def answer_touch(env) -> NativeAction:
+    """The zero-decision answer to a stopping touch (``env.continuing``): the join rule's mode
+    (``env.join_mode``) when the mask allows it, else the first allowed mode; the continuation
+    ends at the stopped segment's switching time whatever the fraction."""
+    mask = env.action_masks()
+    mode = env.join_mode
+    if not mask[mode_index(mode)]:
+        mode = _decode(int(np.flatnonzero(mask)[0]), env)
+    return native_action(env, mode, env.task.t_goal)
 
 
 def _grid_index(t: float, step: float) -> int:
@@ -215,6 +229,8 @@ class GreedyPolicy(Policy):
         return sorted(t for t in times if t >= env.t + env.min_segment - 1e-6)
 
     def act(self, obs: np.ndarray, env) -> NativeAction:
+        if env.continuing:
+            return answer_touch(env)
         best = None
         allowed = np.flatnonzero(env.action_masks())
         for index in allowed:
@@ -245,6 +261,8 @@ class _ReplayPolicy(Policy):
         self._j = 0
 
     def act(self, obs: np.ndarray, env) -> NativeAction:
+        if env.continuing:  # a touch inside the planned segment: continue it as planned
+            return answer_touch(env)
         if self._j >= len(self._modes):  # no plan (or it ran out): all-rolling to the goal
             return native_action(env, _rolling_or_first(env), env.task.t_goal)
         mode, t_next = self._modes[self._j], self._ends[self._j]
@@ -255,7 +273,7 @@ class _ReplayPolicy(Policy):
 def _rolling_or_first(env) -> ContactMode:
     """All-rolling if ``action_masks()`` allows it, else the first allowed mode."""
     mask = env.action_masks()
-    mode = all_rolling(env.mode.contacts)
+    mode = all_rolling(env.contacts)
     return mode if mask[mode_index(mode)] else _decode(int(np.flatnonzero(mask)[0]), env)
 
 
@@ -531,42 +549,75 @@ def exhaustive_search(
 
 
 class ExhaustivePolicy(_ReplayPolicy):
-    """The cheapest mode sequence on a time grid (:func:`exhaustive_search`), replayed.
+    """The cheapest plan on a time grid, replayed.
+
+    On an environment with today's decisions (``event_rule="join"``, no ``redundancy``, no
+    ``switch_on_move``) the search is :func:`exhaustive_search` on the inverse problem; on an
+    environment with further decisions it is :func:`baselines.search.decision_search` on the
+    environment itself, which branches at touches over every mode of the new contact set, over
+    ``null_levels`` for the redundant modes, and switches on the move when the env does.
 
     Args:
         grid: Grid step [s] (default 0.25 s: 8 slots on the 2 s task).
         max_evaluations: Budget of inverse-problem evaluations per task (None: unbounded).
+        null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
 
     Attributes:
-        result: The last :class:`ExhaustiveResult` (None before a reset).
+        result: The last :class:`ExhaustiveResult` or :class:`~baselines.search.DecisionPlan`
+            (None before a reset).
     """
 
     name = "exhaustive"
 
-    def __init__(self, grid: float = TIME_GRID, max_evaluations: int | None = 200_000) -> None:
+    def __init__(
+        self,
+        grid: float = TIME_GRID,
+        max_evaluations: int | None = 200_000,
+        null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
+    ) -> None:
         super().__init__()
         self.grid = _check_grid("grid", grid)
         self.max_evaluations = (
             None if max_evaluations is None else _check_int("max_evaluations", max_evaluations, 1)
         )
-        self.result: ExhaustiveResult | None = None
+        self.null_levels = tuple(float(v) for v in null_levels)
+        self.result = None
+        self._actions: list[NativeAction] | None = None
 
     def reset(self, env) -> None:
-        self.result = exhaustive_search(
-            env.task,
-            env.grasp.theta,
-            grid=self.grid,
-            min_segment=env.min_segment,
-            max_segments=env.max_decisions,
-            torque_limit=env.torque_limit,
-            settings=env.solver_settings,
-            forces=env.mask_forces,
-            max_evaluations=self.max_evaluations,
-        )
+        self._actions = None
+        if env.event_rule != "join" or env.redundancy or env.switch_on_move:
+            from baselines.search import decision_search
+
+            self.result = decision_search(
+                env, self.grid, self.null_levels, max_evaluations=self.max_evaluations
+            )
+            self._actions = list(self.result.actions)
+            self._j = 0
+        else:
+            self.result = exhaustive_search(
+                env.task,
+                env.grasp.theta,
+                grid=self.grid,
+                min_segment=env.min_segment,
+                max_segments=env.max_decisions,
+                torque_limit=env.torque_limit,
+                settings=env.solver_settings,
+                forces=env.mask_forces,
+                max_evaluations=self.max_evaluations,
+            )
+            ends = [*self.result.switch_times, env.task.t_goal] if self.result.found else []
+            self._set_plan(self.result.modes if self.result.found else [], ends, env)
         self.n_evaluations = self.result.n_evaluations
         self.planned_cost = self.result.cost if self.result.found else None
-        ends = [*self.result.switch_times, env.task.t_goal] if self.result.found else []
-        self._set_plan(self.result.modes, ends, env)
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        if self._actions is None:
+            return super().act(obs, env)
+        if self._j >= len(self._actions):  # no plan (or it ran out): all-rolling to the goal
+            return native_action(env, _rolling_or_first(env), env.task.t_goal)
+        self._j += 1
+        return self._actions[self._j - 1]
 
 
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).

@@ -120,6 +120,7 @@ def decision_search(
             or a budget < 1.
     """
     start = time.perf_counter()
+    env = getattr(env, "unwrapped", env)
     T = env.task.t_goal
     if not (isinstance(grid, (int, float)) and math.isfinite(grid) and grid > 0):
         raise ValueError(f"grid must be a finite time > 0 [s], got {grid!r}")
@@ -136,7 +137,7 @@ def decision_search(
         raise ValueError(f"max_evaluations must be a positive integer, got {max_evaluations!r}")
     if not env.redundancy:
         levels = [0.0]
-    twin = env.unwrapped.planning_copy() if hasattr(env, "unwrapped") else env.planning_copy()
+    twin = env.planning_copy()
     stats = {"evals": 0, "refused": 0}
     best: dict = {"cost": math.inf, "path": None}
     stopped = False

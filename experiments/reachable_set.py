@@ -646,7 +646,7 @@ _CSV_FIELDS = [
 ]  # fmt: skip
 
 
-def _plan_text(plan: dict | None) -> str:
+def plan_text(plan: dict | None) -> str:
     """``grasp g: modes @ switch times [null levels] (touches)``, or which lever it came from."""
     if plan is None:
         return ""
@@ -678,7 +678,7 @@ def _write_csv(records: list[dict], path: Path) -> None:
                 lev = r["levers"][k]
                 f = lev["failure"] or {}
                 plan = lev["plan"]
-                ptxt = _plan_text(plan)
+                ptxt = plan_text(plan)
                 row += [int(lev["solved"]), f.get("name", ""), f.get("link", ""),
                         f.get("time", ""), f.get("progress", ""), lev["n_evaluations"],
                         round(lev["wall_time"], 3), ptxt]  # fmt: skip

@@ -27,17 +27,28 @@ every draw that admits an initial grasp, and is **not** filtered by what a plan 
 population of the reachable-set study (``experiments/reachable_set.py``). Per-link friction (a
 padded distal link, a smooth proximal one) needs a per-link ``mu`` in
 :class:`~wag_gym.task.TaskParams`; that is future work.
+
+The **dexterous tier** (:func:`dexterous_tier`, :func:`dexterous_task`) is a fixed list of wide
+draws, each with the initial grasp it starts from, chosen by ``experiments/dexterous_tier.py``
+from the reachable-set study: tasks that no rolling-only plan solves from any of the admissible
+grasps tried and that a plan with further decisions (mode sequences, event decisions, the
+null-space parameter, switching on the move) solves from the tier's grasp, plus at most a third
+of rolling-solvable tasks for contrast. Its file ``data/dexterous_tier.json`` names the split of
+every task: ``train`` (the pool the ``WholeArmGraspDexterous*`` ids draw from) or ``held_out``
+(the benchmark's).
 """
 
 from __future__ import annotations
 
 import functools
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from wag_gym.grasp import Grasp, initial_grasp
+from wag_gym.grasp import Grasp, GraspCandidate, admissible_grasps, initial_grasp
 from wag_gym.task import DEFAULT_TASK, TaskParams
 
 __all__ = [
@@ -48,6 +59,10 @@ __all__ = [
     "seeded_task",
     "sample_wide_task",
     "seeded_wide_task",
+    "DEXTEROUS_TIER_FILE",
+    "dexterous_tier",
+    "dexterous_split",
+    "dexterous_task",
 ]
 
 RANGES = {
@@ -188,3 +203,54 @@ def sample_wide_task(rng: np.random.Generator, max_tries: int = 50) -> WideDraw:
 def seeded_wide_task(seed: int) -> WideDraw:
     """Task number ``seed`` of the wide family (a pure function of the seed)."""
     return sample_wide_task(np.random.default_rng([0x31DE, int(seed)]))
+
+
+# ------------------------------------------------------------------------------ the dexterous tier
+
+#: The tier's task list, written by ``python -m experiments.dexterous_tier``.
+DEXTEROUS_TIER_FILE = Path(__file__).with_name("data") / "dexterous_tier.json"
+
+
+@functools.lru_cache(maxsize=1)
+def dexterous_tier() -> dict:
+    """The tier file: ``{"header": {...}, "tasks": [entry, ...]}``; entry ``i`` is task ``i``.
+
+    Each entry has ``wide_seed`` (the task is :func:`seeded_wide_task` of it), ``grasp`` (the
+    index of its initial grasp in :func:`wag_gym.grasp.admissible_grasps`, -1 for the derived
+    :func:`~wag_gym.grasp.initial_grasp`), ``theta`` (those joint angles, for checking), ``kind``
+    (``dexterous`` or ``rolling``), ``solved_by`` (the least lever of the study that solves it),
+    ``plan`` (that lever's plan, as text) and ``split`` (``train`` or ``held_out``).
+
+    Raises:
+        FileNotFoundError: when the file is missing (an incomplete install).
+    """
+    return json.loads(DEXTEROUS_TIER_FILE.read_text())
+
+
+def dexterous_split(split: str) -> tuple[int, ...]:
+    """The task indices of ``split`` (``"train"`` or ``"held_out"``), in order.
+
+    Raises:
+        ValueError: for another split name.
+    """
+    if split not in ("train", "held_out"):
+        raise ValueError(f"split must be 'train' or 'held_out', got {split!r}")
+    return tuple(i for i, e in enumerate(dexterous_tier()["tasks"]) if e["split"] == split)
+
+
+@functools.lru_cache(maxsize=256)
+def dexterous_task(index: int) -> tuple[TaskParams, Grasp | GraspCandidate]:
+    """Task ``index`` of the dexterous tier and the grasp it starts from.
+
+    Raises:
+        ValueError: for an index outside the tier.
+    """
+    tasks = dexterous_tier()["tasks"]
+    if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+        raise ValueError(f"dexterous task index must be an integer, got {index!r}")
+    if not 0 <= index < len(tasks):
+        raise ValueError(f"dexterous task index must be in [0, {len(tasks)}), got {index}")
+    entry = tasks[int(index)]
+    draw = seeded_wide_task(entry["wide_seed"])
+    grasp = draw.grasp if entry["grasp"] < 0 else admissible_grasps(draw.task)[entry["grasp"]]
+    return draw.task, grasp

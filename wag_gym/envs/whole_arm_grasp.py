@@ -36,7 +36,7 @@ from wag_gym.trajectory import nominal_pose, switch_velocities
 __all__ = ["WholeArmGraspEnv", "Segment"]
 
 OBS_SIZE = 37
-_TASK_FAMILIES = ("default", "random")
+_TASK_FAMILIES = ("default", "random", "dexterous")
 _EVENT_RULES = ("join", "decide")
 
 #: The attributes that make up an episode's state (:meth:`WholeArmGraspEnv.snapshot`).
@@ -209,8 +209,11 @@ class WholeArmGraspEnv(gym.Env):
     (:func:`wag_gym.grasp.initial_grasp`: second links touching), mode ``-R-R``. The default id is
     the paper's task exactly (deterministic). With ``task_family="random"`` (or the id
     ``WholeArmGraspRandom-v0``) each reset draws a task of :mod:`wag_gym.envs.task_family` from
-    ``np_random``; ``reset(options={"task_family": "random"})`` or ``options={"task_seed": n}``
-    (task ``n`` of the family) or ``options={"task": TaskParams(...)}`` select per episode;
+    ``np_random``; with ``task_family="dexterous"`` (the ``WholeArmGraspDexterous*`` ids) a task
+    of the dexterous tier's ``train`` split, from the grasp the tier names.
+    ``reset(options={"task_family": "random"})`` or ``options={"task_seed": n}`` (task ``n`` of
+    the family: of the tier when the family is ``dexterous``, else of the randomized family) or
+    ``options={"task": TaskParams(...)}`` select per episode;
     ``options={"task": ..., "grasp": g}`` starts that task from another admissible grasp ``g``
     (a :class:`~wag_gym.grasp.Grasp` or :class:`~wag_gym.grasp.GraspCandidate`, e.g. of
     :func:`wag_gym.grasp.admissible_grasps`).
@@ -242,9 +245,9 @@ class WholeArmGraspEnv(gym.Env):
 
     * ``physics``: ``"pybullet"`` (default) or ``"model"`` (the inverse problem only, fast).
     * ``task``: a :class:`~wag_gym.task.TaskParams` (default the paper's).
-    * ``task_family``: ``"default"`` or ``"random"``; ``task_pool``: draw random tasks from the
-      family's first ``task_pool`` seeded tasks (cached grasps: fast resets) instead of fresh
-      draws.
+    * ``task_family``: ``"default"``, ``"random"`` or ``"dexterous"``; ``task_pool``: draw random
+      tasks from the family's first ``task_pool`` seeded tasks (cached grasps: fast resets)
+      instead of fresh draws (dexterous: the first ``task_pool`` tasks of the train split).
     * ``reward_scale`` and ``failure_penalty``: finite and >= 0; ``goal_tolerance``: two
       positive tolerances (position [m], angle [rad]).
     * ``render_size``: ``(width, height)``, integers in [1, 4096] px.
@@ -303,7 +306,9 @@ class WholeArmGraspEnv(gym.Env):
             if not isinstance(flag, (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
         if task_family not in _TASK_FAMILIES:
-            raise ValueError(f"task_family must be 'default' or 'random', got {task_family!r}")
+            raise ValueError(
+                f"task_family must be 'default', 'random' or 'dexterous', got {task_family!r}"
+            )
         if task is not None and not isinstance(task, TaskParams):
             raise ValueError(f"task must be a TaskParams, got {type(task).__name__}")
         if task_pool is not None and (
@@ -374,7 +379,8 @@ class WholeArmGraspEnv(gym.Env):
 
         Args:
             seed: Seeds ``np_random`` (used by the randomized family only).
-            options: ``{"task_family": "default" | "random"}``, ``{"task_seed": int}`` or
+            options: ``{"task_family": "default" | "random" | "dexterous"}``,
+                ``{"task_seed": int}`` (of the family) or
                 ``{"task": TaskParams}``, optionally with ``"grasp"`` (an admissible grasp of that
                 task).
 
@@ -564,6 +570,9 @@ class WholeArmGraspEnv(gym.Env):
             raise RuntimeError(f"planning_copy() needs a reset env (status {self._status!r})")
         twin = copy.copy(self)
         twin.physics = "model"
+        twin._status = (
+            self._status
+        )  # copying marks a PyBullet env's copy 'unpickled'; ours has a world
         twin.render_mode = None
         twin._window = HumanWindow(self.metadata["render_fps"])
         twin._physics = make_physics("model", None, self.solver_settings, self.min_segment)
@@ -578,6 +587,20 @@ class WholeArmGraspEnv(gym.Env):
         chooses the new contact set's mode and continues the stopped segment's polynomial (its
         switching fraction is ignored)."""
         return self._touch is not None
+
+    @property
+    def join_mode(self) -> ContactMode | None:
+        """Right after a stopping touch, the mode today's join rule would have continued with
+        (each touching link sliding if it arrived slipping, ``|v_t| >= slip_v_eps``, else
+        rolling; the others keep theirs: docs/modeling.md §4); None otherwise. A plan made under
+        the join rule replays in a ``"decide"`` env by answering every touch with it."""
+        if self._touch is None:
+            return None
+        mode = self.mode
+        for e in self._touch:
+            slips = abs(e.tangential_velocity) >= self.solver_settings.slip_v_eps
+            mode = mode.with_link(e.link, "S" if slips else "R")
+        return mode
 
     @property
     def failure_penalty(self) -> float:
@@ -648,6 +671,8 @@ class WholeArmGraspEnv(gym.Env):
             ValueError: if ``t_next`` is not after ``t + min_segment`` (up to 1 us).
         """
         t, T, dmin = self.t, self.task.t_goal, self.min_segment
+        if math.isfinite(t_next) and t_next >= T:  # always a choice (after a late touch too)
+            return 1.0
         if not math.isfinite(t_next) or t_next < t + dmin - 1e-6:
             raise ValueError(f"t_next={t_next} must be >= t + min_segment = {t + dmin:.6f}")
         span = T - t - dmin
@@ -843,7 +868,8 @@ class WholeArmGraspEnv(gym.Env):
                 )
         if options.get("task_family", "default") not in _TASK_FAMILIES:
             raise ValueError(
-                f"task_family must be 'default' or 'random', got {options['task_family']!r}"
+                "task_family must be 'default', 'random' or 'dexterous', got "
+                f"{options['task_family']!r}"
             )
         if "task" in options and not isinstance(options["task"], TaskParams):
             raise ValueError(
@@ -856,14 +882,24 @@ class WholeArmGraspEnv(gym.Env):
 
     def _choose_task(self, options: dict) -> tuple[TaskParams, Grasp]:
         """The episode's task and its initial grasp (raises before any state changes)."""
-        from wag_gym.envs.task_family import sample_task, seeded_task
+        from wag_gym.envs.task_family import (
+            dexterous_split,
+            dexterous_task,
+            sample_task,
+            seeded_task,
+        )
 
         if "task" in options:
             grasp = options.get("grasp")
             return options["task"], grasp if grasp is not None else initial_grasp(options["task"])
+        family = options.get("task_family", self.task_family)
         if "task_seed" in options:
-            return seeded_task(int(options["task_seed"]))
-        if options.get("task_family", self.task_family) == "random":
+            n = int(options["task_seed"])
+            return dexterous_task(n) if family == "dexterous" else seeded_task(n)
+        if family == "dexterous":
+            pool = dexterous_split("train")[: self.task_pool]
+            return dexterous_task(pool[int(self.np_random.integers(len(pool)))])
+        if family == "random":
             if self.task_pool:
                 return seeded_task(int(self.np_random.integers(self.task_pool)))
             return sample_task(self.np_random)

@@ -1,0 +1,176 @@
+"""The search over the environment's decisions (baselines.search) and the env's planning interface
+it stands on (snapshot / restore / planning_copy / mode_refusal, the ``grasp`` reset option)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wag_gym  # noqa: F401  (registers the ids)
+from baselines.policies import exhaustive_search
+from baselines.search import decision_search, redundant
+from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+from wag_gym.failures import FailureCode
+from wag_gym.grasp import admissible_grasps
+from wag_gym.modes import ContactMode, decode_mode, is_canonical, mode_index
+
+
+def _model(**kwargs) -> WholeArmGraspEnv:
+    env = WholeArmGraspEnv(physics="model", **kwargs)
+    env.reset(seed=0)
+    return env
+
+
+def _act(env, mode, t_next=None, null=None):
+    u = 1.0 if t_next is None else env.fraction_for(t_next)
+    return mode_index(mode), np.array([u] if null is None else [u, null])
+
+
+def _touched():
+    """-R-R to 1 s, then -R-S under the stop rule: finger 2's first link touches at 1.75 s."""
+    env = _model(event_rule="decide")
+    env.step(_act(env, "-R-R", 1.0))
+    env.step(_act(env, "-R-S"))
+    assert env.continuing and env.contacts == (1, 2, 3)
+    return env
+
+
+# ------------------------------------------------------------------ the env's planning interface
+def test_restore_replays_a_step_bit_for_bit():
+    env = _touched()
+    state = env.snapshot()
+    first = env.step(_act(env, "-RSS"))
+    after = (env.t, env.episode_cost, env.theta.copy(), len(env.segments))
+    env.restore(state)
+    assert env.continuing and env.t == pytest.approx(1.75, abs=1e-6) and len(env.segments) == 2
+    env.step(_act(env, "-SSS"))  # another branch, then back again
+    env.restore(state)
+    again = env.step(_act(env, "-RSS"))
+    assert first[0].tobytes() == again[0].tobytes() and first[1] == again[1]
+    assert first[4]["is_success"] and again[4]["is_success"]
+    assert (env.t, env.episode_cost, len(env.segments)) == (after[0], after[1], after[3])
+    assert np.array_equal(env.theta, after[2])
+
+
+def test_snapshot_refuses_pybullet_and_planning_copy_leaves_the_original_alone():
+    env = WholeArmGraspEnv()  # PyBullet
+    env.reset(seed=0)
+    with pytest.raises(RuntimeError, match="physics='model'"):
+        env.snapshot()
+    env.step(_act(env, "-R-R", 1.0))
+    twin = env.planning_copy()
+    assert twin.physics == "model" and twin.t == env.t and twin.snapshot()["t"] == env.t
+    twin.step(_act(twin, "-R-R"))
+    assert twin.t == env.task.t_goal and env.t == pytest.approx(1.0) and len(env.segments) == 1
+    _, _, term, _, info = env.step(_act(env, "-R-R"))  # the original continues in PyBullet
+    assert term and info["is_success"] and info["physics"] == "pybullet"
+    env.close()
+    with pytest.raises(RuntimeError, match="reset env"):
+        WholeArmGraspEnv(physics="model").planning_copy()
+    with pytest.raises(ValueError, match="snapshot"):
+        _model().restore({"t": 0.0})
+
+
+def test_mode_refusal_names_the_condition_and_agrees_with_the_masks():
+    env = _model()
+    mask = env.action_masks()
+    for index in range(16):
+        if is_canonical(index, env.contacts):
+            why, code = env.mode_refusal(decode_mode(index, env.contacts))
+            assert (why == "") == bool(mask[index]) and (code == 0) == (why == "")
+    why, code = env.mode_refusal("-S-S")  # at rest at t = 0: the force problem refuses it
+    assert "infeasible at t=0.000" in why and code != FailureCode.NONE
+
+
+def test_failure_time_and_link_are_in_info():
+    env = _model(max_decisions=4)
+    for u in (0.2, 0.25, 0.5):
+        env.step((mode_index("-R-R"), np.array([u], np.float32)))
+    _, _, term, _, info = env.step((mode_index("-S-R"), np.array([1.0], np.float32)))
+    assert term and info["failure_code"] != 0
+    assert env.t - 1e-9 <= info["failure_time"] <= env.task.t_goal
+    assert info["failure_link"] in (-1, 0, 1, 2, 3)
+
+
+def test_the_grasp_reset_option_starts_from_that_grasp():
+    env = _model()
+    task = env.task
+    cand = admissible_grasps(task)[5]
+    env.reset(options={"task": task, "grasp": cand})
+    assert np.array_equal(env.theta, cand.theta) and env.grasp is cand
+    with pytest.raises(ValueError, match="needs options\\['task'\\]"):
+        env.reset(options={"grasp": cand})
+    with pytest.raises(ValueError, match="Grasp or GraspCandidate"):
+        env.reset(options={"task": task, "grasp": cand.theta})
+    assert np.array_equal(env.theta, cand.theta)  # bad options changed nothing
+
+
+# ------------------------------------------------------------------ decision_search
+def test_on_todays_env_it_is_the_exhaustive_search():
+    env = _model()
+    ref = exhaustive_search(env.task, env.grasp.theta, grid=0.5, torque_limit=env.torque_limit)
+    res = decision_search(env, grid=0.5)
+    assert res.found and ref.found and res.complete
+    assert res.modes == ref.modes and res.n_evaluations == ref.n_evaluations
+    assert res.switch_times == pytest.approx(ref.switch_times, abs=1e-6)
+    assert res.cost == pytest.approx(ref.cost, rel=1e-7)  # float32 fractions: ~1e-7 s apart
+
+
+def test_its_plan_replays_on_the_env_to_its_cost():
+    env = _model(event_rule="decide", redundancy=True)
+    res = decision_search(env, grid=0.5, null_levels=(-1.0, 0.0, 1.0))
+    assert res.found and len(res.actions) == len(res.modes) == len(res.null_motions)
+    env.reset(seed=0)
+    for action in res.actions:
+        _, _, term, _, info = env.step(action)
+    assert term and info["is_success"] and env.episode_cost == res.cost
+
+
+def test_it_branches_over_every_mode_at_a_touch():
+    env = _touched()
+    res = decision_search(env, grid=0.25)
+    # two modes pass the masks at the touch (-RSS, -SSS); the continuation has one end time
+    assert res.found and res.modes == ["-RSS"] and res.n_evaluations == 2 and res.touches == 0
+    assert res.cost == pytest.approx(128.19, abs=0.01) and res.starts == [env.t]
+    assert env.continuing and len(env.segments) == 2  # the search ran on a copy
+
+
+def test_null_level_zero_is_the_search_without_redundancy():
+    plain = decision_search(_model(), grid=0.5)
+    red = decision_search(_model(redundancy=True), grid=0.5, null_levels=(0.0,))
+    assert (red.modes, red.cost) == (plain.modes, plain.cost)
+    assert red.n_evaluations == plain.n_evaluations
+    assert redundant(ContactMode("-R-S")) and redundant(ContactMode("-SSS"))
+    assert not redundant(ContactMode("-R-R")) and not redundant(ContactMode("SRSR"))
+
+
+def test_the_budget_and_first_found_stop_it():
+    env = _model()
+    first = decision_search(env, grid=0.5, first_found=True)
+    assert first.found and first.complete
+    cut = decision_search(env, grid=0.5, max_evaluations=3)
+    assert cut.n_evaluations == 3 and not cut.complete
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"grid": 0.3}, "must divide t_goal"),
+        ({"grid": -1.0}, "grid must be a finite time"),
+        ({"null_levels": (2.0,)}, "null_levels must be numbers in \\[-1, 1\\], got \\[2.0\\]"),
+        ({"null_levels": ()}, "null_levels"),
+        ({"max_evaluations": 0}, "max_evaluations must be a positive integer, got 0"),
+    ],
+)
+def test_bad_arguments_raise_clear_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        decision_search(_model(), **kwargs)
+
+
+def test_it_searches_a_wrapped_env_from_its_state():
+    env = gym.make("WholeArmGraspDiscrete-v0", physics="model")
+    env.reset(seed=0)
+    res = decision_search(env, grid=1.0)
+    assert res.found and res.starts[0] == 0.0
+    env.close()
