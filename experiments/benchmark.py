@@ -75,6 +75,10 @@ TABLE_COLUMNS = (
 def _seeds_spec(spec, where: str) -> list[int]:
     from wag_gym.evaluation.config import UsageError
 
+    if spec in ("held_out", "train"):  # a split of the dexterous tier
+        from wag_gym.envs.task_family import dexterous_split
+
+        return list(dexterous_split(spec))
     if isinstance(spec, dict):
         unknown = set(spec) - {"start", "stop"}
         if unknown or "stop" not in spec:
@@ -84,7 +88,10 @@ def _seeds_spec(spec, where: str) -> list[int]:
         isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in spec
     ):
         return list(spec)
-    raise UsageError(f"{where} must be a list of integers >= 0 or {{start, stop}}, got {spec!r}")
+    raise UsageError(
+        f"{where} must be a list of integers >= 0, {{start, stop}}, or a split of the dexterous "
+        f"tier ('held_out' or 'train'), got {spec!r}"
+    )
 
 
 def load_benchmark_config(
@@ -111,7 +118,10 @@ def load_benchmark_config(
 
     cfg = load_config(path, CONFIG_KEYS, quick)
     where = f"config {cfg['path']!r}"
-    cfg["task_seeds"] = _seeds_spec(cfg.get("task_seeds", []), f"{where}: task_seeds")
+    spec = cfg.get("task_seeds", [])
+    cfg["task_seeds"] = _seeds_spec(spec, f"{where}: task_seeds")
+    kind = f"{spec} tier tasks" if isinstance(spec, str) else "random tasks"
+    cfg["task_set"] = f"{len(cfg['task_seeds'])} {kind}"
     cfg.setdefault("env", "WholeArmGrasp-v0")
     cfg.setdefault("physics", "pybullet")
     cfg["env_kwargs"] = cfg.get("env_kwargs") or {}
@@ -236,7 +246,7 @@ def _table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
     ref_name = cfg.get("reference")
     ref = {r.task: r for r in records[ref_name] if r.success} if ref_name else {}
     rows, summary = [], {}
-    random_set = f"{len(cfg['task_seeds'])} random tasks"
+    random_set = cfg["task_set"]
     for entry in cfg["policies"]:
         name = entry["name"]
         summary[name] = {}
@@ -295,7 +305,8 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         f"- config: `{meta['config']}` (sha256 {meta['config_sha256'][:12]})"
         + (" with the `quick` overlay" if cfg["quick"] else ""),
         f"- environment: `{cfg['env']}`, physics `{cfg['physics']}`; tasks: the default "
-        f"(paper's) task and the randomized family's task seeds {cfg['task_seeds']}",
+        f"(paper's) task and the env family's task seeds {cfg['task_seeds']} "
+        f"({cfg['task_set']})",
         f"- total run time: {meta['run_time']:.1f} s (policies {meta['policies_time']:.1f} s, "
         f"figures {meta['figures_time']:.1f} s)",
         "",

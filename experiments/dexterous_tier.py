@@ -181,6 +181,7 @@ def build(cfg: dict, records_path: str | Path, out: str | Path, command: str) ->
                 "plan": plan_text(plan),
                 "tier_plan": " ".join(res.modes),
                 "tier_plan_cost": res.cost,
+                "tier_plan_actions": [[int(i), *(float(v) for v in p)] for i, p in res.actions],
             }
         )
     n_rolling = math.floor(cfg["rolling_fraction"] * len(dexterous) / (1 - cfg["rolling_fraction"]))

@@ -615,7 +615,11 @@ def _plot(records: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    colours = {"rolling_1": "tab:blue", "rolling_grasps": "tab:green", "modes": "tab:orange"}
+    colours = {
+        "rolling_1": "tab:blue", "rolling_grasps": "tab:green", "modes": "tab:orange",
+        "modes_grasps": "tab:red", "event_decisions": "tab:purple", "redundancy": "tab:brown",
+        "switch_on_move": "tab:pink", "regrasp": "tab:olive",
+    }  # fmt: skip
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     groups = collections.defaultdict(list)
     for r in records:

@@ -339,8 +339,8 @@ def test_sb3_checker_on_the_dexterous_encodings(env_id):
     if "Discrete" in env_id:
         assert env.action_space.n == 240
     base = env.unwrapped
-    assert base.event_rule == "decide" and base.redundancy and base.switch_on_move
-    assert base.task_family == "random"
+    assert base.event_rule == "decide" and base.redundancy and not base.switch_on_move
+    assert base.task_family == "dexterous"
 
 
 @pytest.mark.parametrize("env_id", DEXTEROUS)

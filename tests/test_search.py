@@ -174,3 +174,28 @@ def test_it_searches_a_wrapped_env_from_its_state():
     res = decision_search(env, grid=1.0)
     assert res.found and res.starts[0] == 0.0
     env.close()
+
+
+# ------------------------------------------------------------------ join-rule plans in a decide env
+def test_answer_touch_replays_the_join_rule_in_a_decide_env():
+    from baselines.policies import answer_touch
+
+    join = _model()
+    join.step(_act(join, "-R-R", 1.0))
+    _, _, term, _, info = join.step(_act(join, "-R-S"))
+    assert term and info["is_success"] and join.segments[-1].plan.events  # link 2 joined
+    env = _touched()
+    assert str(env.join_mode) == "-RSS" and _model().join_mode is None
+    _, _, term, _, info = env.step(answer_touch(env))
+    assert term and info["is_success"] and env.decisions == 3
+    # the same motion; the touch instant's torque enters the stopped segment's last trapezoid
+    # before the touch (the join rule's after it): 4e-5 apart
+    assert env.episode_cost == pytest.approx(join.episode_cost, rel=1e-4)
+
+
+def test_fraction_for_the_final_segment_after_a_late_touch():
+    env = _touched()
+    env.t = env.task.t_goal - 0.5 * env.min_segment  # a touch closer to t_goal than min_segment
+    assert env.fraction_for(env.task.t_goal) == 1.0
+    with pytest.raises(ValueError, match="must be >= t \\+ min_segment"):
+        env.fraction_for(env.task.t_goal - 0.01)

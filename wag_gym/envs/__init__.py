@@ -12,14 +12,17 @@ id                                      action space
 ``WholeArmGraspRandomDiscrete-v0``      Discrete encoding, randomized task family
 ``WholeArmGraspDexterous-v0``           native ``Tuple(Discrete(16), Box([0, -1], [1, 1]))``
 ``WholeArmGraspDexterousBox-v0``        ``Box(-1, 1, (18,))``
-``WholeArmGraspDexterousDiscrete-v0``   ``Discrete(240)`` (mode x 5 bins x null levels -.5/0/.5)
+``WholeArmGraspDexterousDiscrete-v0``   ``Discrete(240)`` (mode x 5 bins x null levels -1/0/1)
 ======================================  =====================================================
 
-**Experimental:** the three ``Dexterous`` ids are the randomized task family with the decisions
-of the contact-mode tier switched on (``event_rule="decide"``, ``redundancy=True``,
-``switch_on_move=True``) and are registered for the dexterous tier. Their task family is still
-today's randomized one (the dexterous family comes later), and their behaviour may change until
-it lands.
+The three ``Dexterous`` ids are the **dexterous tier**
+(:func:`wag_gym.envs.task_family.dexterous_task`): wide-family tasks that no rolling-only plan
+solves from any grasp tried, plus at most a third of rolling-solvable ones for contrast, each
+from the grasp the tier names. They switch on the decisions that solve it
+(``event_rule="decide"``: a touch ends the segment and the next decision picks the new contact
+set's mode; ``redundancy=True``: the null-space parameter); a reset draws a task of the tier's
+``train`` split, and ``reset(options={"task_seed": i})`` selects task ``i`` (the benchmark's
+``held_out`` split is never drawn).
 
 Every id accepts the keyword arguments of :class:`WholeArmGraspEnv` (``physics="model"`` for the
 analytic-only variant, ``render_mode``, ...); the encoded ids are the native env inside an
@@ -60,10 +63,9 @@ _ENTRY = {
     "param": "wag_gym.envs.encodings:make_parameterized_env",
 }
 _DEXTEROUS = {
-    "task_family": "random",
+    "task_family": "dexterous",
     "event_rule": "decide",
     "redundancy": True,
-    "switch_on_move": True,
 }
 _IDS = {
     "WholeArmGrasp-v0": ("native", {}),
@@ -73,12 +75,12 @@ _IDS = {
     "WholeArmGraspRandom-v0": ("native", {"task_family": "random"}),
     "WholeArmGraspRandomBox-v0": ("box", {"task_family": "random"}),
     "WholeArmGraspRandomDiscrete-v0": ("discrete", {"task_family": "random"}),
-    # experimental (see the module docstring): the contact-mode decisions on
+    # the dexterous tier (see the module docstring): the contact-mode decisions on
     "WholeArmGraspDexterous-v0": ("native", _DEXTEROUS),
     "WholeArmGraspDexterousBox-v0": ("box", _DEXTEROUS),
     "WholeArmGraspDexterousDiscrete-v0": (
         "discrete",
-        {**_DEXTEROUS, "null_levels": (-0.5, 0.0, 0.5)},
+        {**_DEXTEROUS, "null_levels": (-1.0, 0.0, 1.0)},
     ),
 }
 ENV_IDS = tuple(_IDS)

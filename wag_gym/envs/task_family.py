@@ -219,7 +219,9 @@ def dexterous_tier() -> dict:
     index of its initial grasp in :func:`wag_gym.grasp.admissible_grasps`, -1 for the derived
     :func:`~wag_gym.grasp.initial_grasp`), ``theta`` (those joint angles, for checking), ``kind``
     (``dexterous`` or ``rolling``), ``solved_by`` (the least lever of the study that solves it),
-    ``plan`` (that lever's plan, as text) and ``split`` (``train`` or ``held_out``).
+    ``plan`` (that lever's plan, as text) and ``split`` (``train`` or ``held_out``); a dexterous
+    entry also has the plan the tier's env found (``tier_plan``, its native actions
+    ``tier_plan_actions`` as ``[mode index, fraction, null_motion]`` and ``tier_plan_cost``).
 
     Raises:
         FileNotFoundError: when the file is missing (an incomplete install).

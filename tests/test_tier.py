@@ -1,0 +1,80 @@
+"""The dexterous tier: its file, its tasks and the ``WholeArmGraspDexterous*`` ids."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wag_gym  # noqa: F401  (registers the ids)
+from baselines.policies import FixedPolicy
+from wag_gym.envs.task_family import (
+    dexterous_split,
+    dexterous_task,
+    dexterous_tier,
+    seeded_wide_task,
+)
+from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+from wag_gym.evaluation.harness import evaluate
+
+TIER = dexterous_tier()
+TASKS = TIER["tasks"]
+DEXTEROUS = [i for i, e in enumerate(TASKS) if e["kind"] == "dexterous"]
+
+
+def test_the_tier_has_both_kinds_in_both_splits_and_at_most_a_third_rolling():
+    train, held = dexterous_split("train"), dexterous_split("held_out")
+    assert set(train).isdisjoint(held) and sorted(train + held) == list(range(len(TASKS)))
+    for split in (train, held):
+        kinds = [TASKS[i]["kind"] for i in split]
+        assert kinds.count("dexterous") >= 1 and kinds.count("rolling") >= 1
+    n_rolling = sum(e["kind"] == "rolling" for e in TASKS)
+    assert n_rolling <= len(TASKS) / 3
+    assert len({e["wide_seed"] for e in TASKS}) == len(TASKS)  # no task twice
+    counts = TIER["header"]["counts"]
+    assert counts["dexterous"]["held_out"] + counts["rolling"]["held_out"] == len(held)
+    with pytest.raises(ValueError, match="split must be 'train' or 'held_out'"):
+        dexterous_split("test")
+
+
+def test_tasks_are_a_pure_function_of_the_index_and_start_from_the_named_grasp():
+    for i in (DEXTEROUS[0], DEXTEROUS[-1], dexterous_split("held_out")[0]):
+        task, grasp = dexterous_task.__wrapped__(i)
+        again, grasp2 = dexterous_task.__wrapped__(i)
+        assert task == again == seeded_wide_task(TASKS[i]["wide_seed"]).task
+        assert np.array_equal(grasp.theta, grasp2.theta)
+        assert grasp.theta.tolist() == TASKS[i]["theta"]
+    for bad in (-1, len(TASKS), 1.5, True):
+        with pytest.raises(ValueError, match="dexterous task index"):
+            dexterous_task(bad)
+
+
+@pytest.mark.parametrize("i", DEXTEROUS[:3])
+def test_a_dexterous_task_needs_more_than_rolling_and_its_tier_plan_solves_it(i):
+    env = WholeArmGraspEnv(physics="model", task_family="dexterous", event_rule="decide",
+                           redundancy=True)  # fmt: skip
+    rolling = evaluate(FixedPolicy(1), env, task_seeds=[i])[0]
+    assert not rolling.success  # all-rolling in one segment from the tier's grasp fails
+    env.reset(options={"task_seed": i})
+    for index, u, null in TASKS[i]["tier_plan_actions"]:
+        _, _, term, _, info = env.step((index, np.array([u, null], np.float32)))
+    assert term and info["is_success"]
+    assert env.episode_cost == pytest.approx(TASKS[i]["tier_plan_cost"], rel=1e-12)
+    assert any(c in " ".join(TASKS[i]["tier_plan"]) for c in "S")  # it uses a sliding mode
+
+
+def test_the_dexterous_ids_draw_only_training_tasks():
+    env = gym.make("WholeArmGraspDexterous-v0", physics="model")
+    train = {TASKS[i]["wide_seed"] for i in dexterous_split("train")}
+    held = {TASKS[i]["wide_seed"] for i in dexterous_split("held_out")}
+    seen = set()
+    for seed in range(6):
+        env.reset(seed=seed)
+        task = env.unwrapped.task
+        match = [e["wide_seed"] for e in TASKS if seeded_wide_task(e["wide_seed"]).task == task]
+        assert len(match) == 1 and match[0] in train and match[0] not in held
+        seen.add(match[0])
+    assert len(seen) >= 2
+    env.reset(options={"task_seed": dexterous_split("held_out")[0]})  # selectable by index
+    assert env.unwrapped.task == dexterous_task(dexterous_split("held_out")[0])[0]
+    env.close()
