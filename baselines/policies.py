@@ -68,6 +68,7 @@ __all__ = [
     "exhaustive_search",
     "all_rolling",
     "answer_touch",
+    "extended_decisions",
     "segment_ok",
     "make_policy",
     "POLICY_KINDS",
@@ -252,18 +253,34 @@ class GreedyPolicy(Policy):
         return native_action(env, best[1], best[2])
 
 
+def extended_decisions(env) -> bool:
+    """Whether ``env`` offers decisions beyond today's (``event_rule="decide"``, ``redundancy``
+    or ``switch_on_move``): the planning baselines then search the env's own decisions
+    (:mod:`baselines.search`)."""
+    return env.event_rule != "join" or env.redundancy or env.switch_on_move
+
+
 class _ReplayPolicy(Policy):
-    """Replays a plan (modes and segment end times) computed at reset."""
+    """Replays a plan computed at reset: modes and segment end times, or native actions."""
 
     def _set_plan(self, modes: list[str], ends: list[float], env) -> None:
         self._modes = list(modes)
         self._ends = list(ends)
+        self._actions = None
+        self._j = 0
+
+    def _set_actions(self, actions: list[NativeAction]) -> None:
+        self._actions = list(actions)
         self._j = 0
 
     def act(self, obs: np.ndarray, env) -> NativeAction:
-        if env.continuing:  # a touch inside the planned segment: continue it as planned
+        if self._actions is not None and self._j < len(self._actions):
+            self._j += 1
+            return self._actions[self._j - 1]
+        if env.continuing:  # a touch inside a planned segment: continue it as planned
             return answer_touch(env)
-        if self._j >= len(self._modes):  # no plan (or it ran out): all-rolling to the goal
+        if self._actions is not None or self._j >= len(self._modes):
+            # no plan (or it ran out): all-rolling to the goal
             return native_action(env, _rolling_or_first(env), env.task.t_goal)
         mode, t_next = self._modes[self._j], self._ends[self._j]
         self._j += 1
@@ -288,22 +305,37 @@ class PlannerPolicy(_ReplayPolicy):
     makes the last decision run to ``t_goal``); with the defaults (``min_segment`` 0.1 s,
     ``max_decisions`` 10) the planner's chosen plans had at most 7 segments in the benchmark.
 
+    On an environment with further decisions (:func:`extended_decisions`) the planner is
+    :func:`baselines.search.decision_planner`: the same randomized subgoals on the env's own
+    decisions, branching at touches over the new contact set's modes and over ``null_levels``
+    for the redundant modes; its native actions are replayed.
+
     Args:
         it_max: Generations of subgoals (the paper's ``it_max``).
         seed: The planner's seed.
+        null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
         **planner_kwargs: Further :class:`~baselines.planner.RandomizedPlanner` arguments
-            (``retries``, ``max_branching``, ``switch_time_distribution``, ...).
+            (``retries``, ``max_branching``, ``switch_time_distribution``, ...); on an env with
+            further decisions only ``retries`` and ``max_frontier``.
 
     Attributes:
-        result: The last :class:`~baselines.planner.PlannerResult` (None before a reset).
+        result: The last :class:`~baselines.planner.PlannerResult` or
+            :class:`~baselines.search.DecisionPlan` (None before a reset).
     """
 
     name = "planner"
 
-    def __init__(self, it_max: int = 2, seed: int = 0, **planner_kwargs) -> None:
+    def __init__(
+        self,
+        it_max: int = 2,
+        seed: int = 0,
+        null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
+        **planner_kwargs,
+    ) -> None:
         super().__init__()
         self.it_max = _check_int("it_max", it_max, 1)
         self.seed = _check_int("seed", seed, 0)
+        self.null_levels = tuple(float(v) for v in null_levels)
         allowed = set(inspect.signature(RandomizedPlanner).parameters) - {
             "task",
             "theta0",
@@ -319,6 +351,22 @@ class PlannerPolicy(_ReplayPolicy):
         self.result: PlannerResult | None = None
 
     def reset(self, env) -> None:
+        if extended_decisions(env):
+            from baselines.search import decision_planner
+
+            extra = set(self.planner_kwargs) - {"retries", "max_frontier"}
+            if extra:
+                raise ValueError(
+                    f"planner arguments {sorted(extra)} do not apply to an env with further "
+                    "decisions (only retries and max_frontier)"
+                )
+            self.result = decision_planner(
+                env, self.it_max, self.seed, self.null_levels, **self.planner_kwargs
+            )
+            self.n_evaluations = self.result.n_evaluations
+            self.planned_cost = self.result.cost if self.result.found else None
+            self._set_actions(self.result.actions)
+            return
         kwargs = {"min_segment": env.min_segment, "settings": env.solver_settings}
         kwargs.update(self.planner_kwargs)
         planner = RandomizedPlanner(
@@ -582,18 +630,15 @@ class ExhaustivePolicy(_ReplayPolicy):
         )
         self.null_levels = tuple(float(v) for v in null_levels)
         self.result = None
-        self._actions: list[NativeAction] | None = None
 
     def reset(self, env) -> None:
-        self._actions = None
-        if env.event_rule != "join" or env.redundancy or env.switch_on_move:
+        if extended_decisions(env):
             from baselines.search import decision_search
 
             self.result = decision_search(
                 env, self.grid, self.null_levels, max_evaluations=self.max_evaluations
             )
-            self._actions = list(self.result.actions)
-            self._j = 0
+            self._set_actions(self.result.actions)
         else:
             self.result = exhaustive_search(
                 env.task,
@@ -610,14 +655,6 @@ class ExhaustivePolicy(_ReplayPolicy):
             self._set_plan(self.result.modes if self.result.found else [], ends, env)
         self.n_evaluations = self.result.n_evaluations
         self.planned_cost = self.result.cost if self.result.found else None
-
-    def act(self, obs: np.ndarray, env) -> NativeAction:
-        if self._actions is None:
-            return super().act(obs, env)
-        if self._j >= len(self._actions):  # no plan (or it ran out): all-rolling to the goal
-            return native_action(env, _rolling_or_first(env), env.task.t_goal)
-        self._j += 1
-        return self._actions[self._j - 1]
 
 
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).

@@ -1,4 +1,8 @@
-"""Exhaustive search over the environment's own decisions: contact events, redundancy, motion.
+"""Searches over the environment's own decisions: contact events, redundancy, motion.
+
+Two searches share the machinery below: :func:`decision_search` (exhaustive, on a time grid)
+and :func:`decision_planner` (the paper's randomized planner, section 4.2, on the same
+decisions).
 
 :func:`decision_search` is the branch and bound of :func:`baselines.policies.exhaustive_search`
 run on the environment itself (its model-physics :meth:`planning_copy`) instead of on the bare
@@ -35,7 +39,7 @@ import numpy as np
 from wag_gym.evaluation.policy import NativeAction, native_action
 from wag_gym.modes import ContactMode, decode_mode
 
-__all__ = ["DecisionPlan", "decision_search", "redundant"]
+__all__ = ["DecisionPlan", "decision_search", "decision_planner", "redundant"]
 
 
 @dataclass
@@ -78,6 +82,31 @@ def redundant(mode: ContactMode) -> bool:
     """Whether ``mode`` leaves a one-dimensional null space of ``J_A`` (``2 n_R + n_S = 3``:
     RS, 3S), where the ``null_motion`` parameter acts."""
     return 2 * mode.n_rolling + mode.n_sliding == 3
+
+
+def _check_levels(null_levels: Sequence[float]) -> list[float]:
+    try:
+        levels = [float(v) for v in null_levels]
+    except (TypeError, ValueError):
+        raise ValueError(f"null_levels must be numbers in [-1, 1], got {null_levels!r}") from None
+    if not levels or any(not (math.isfinite(v) and -1.0 <= v <= 1.0) for v in levels):
+        raise ValueError(f"null_levels must be numbers in [-1, 1], got {list(null_levels)!r}")
+    return levels
+
+
+def _plan_of(path: list, cost: float, stats: dict) -> DecisionPlan:
+    """The :class:`DecisionPlan` of a path of ``(action, mode, start, level, touched)``."""
+    return DecisionPlan(
+        found=True,
+        actions=[p[0] for p in path],
+        modes=[p[1] for p in path],
+        starts=[p[2] for p in path],
+        null_motions=[p[3] for p in path],
+        touches=sum(p[4] for p in path),
+        cost=cost,
+        n_evaluations=stats["evals"],
+        n_refused=stats["refused"],
+    )
 
 
 def _grid_times(env, grid: float) -> list[float]:
@@ -126,9 +155,7 @@ def decision_search(
         raise ValueError(f"grid must be a finite time > 0 [s], got {grid!r}")
     if abs(T / grid - round(T / grid)) > 1e-9:
         raise ValueError(f"grid={grid} must divide t_goal={T} into whole slots")
-    levels = [float(v) for v in null_levels]
-    if not levels or any(not (math.isfinite(v) and -1.0 <= v <= 1.0) for v in levels):
-        raise ValueError(f"null_levels must be numbers in [-1, 1], got {list(null_levels)!r}")
+    levels = _check_levels(null_levels)
     if max_evaluations is not None and (
         isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
     ):
@@ -180,17 +207,131 @@ def decision_search(
                         return
 
     expand([])
-    path = best["path"] or []
-    return DecisionPlan(
-        found=bool(path),
-        actions=[p[0] for p in path],
-        modes=[p[1] for p in path],
-        starts=[p[2] for p in path],
-        null_motions=[p[3] for p in path],
-        touches=sum(p[4] for p in path),
-        cost=best["cost"],
-        n_evaluations=stats["evals"],
-        n_refused=stats["refused"],
-        complete=not stopped or (first_found and bool(path)),
-        wall_time=time.perf_counter() - start,
-    )
+    if best["path"]:
+        plan = _plan_of(best["path"], best["cost"], stats)
+    else:
+        plan = DecisionPlan(found=False, n_evaluations=stats["evals"], n_refused=stats["refused"])
+    plan.complete = not stopped or (first_found and plan.found)
+    plan.wall_time = time.perf_counter() - start
+    return plan
+
+
+def decision_planner(
+    env,
+    it_max: int = 2,
+    seed: int = 0,
+    null_levels: Sequence[float] = (0.0,),
+    retries: int = 20,
+    max_frontier: int | None = 16,
+) -> DecisionPlan:
+    """The paper's randomized planner (section 4.2, figs. 5-8) on the environment's decisions.
+
+    The subgoals are environment states (:meth:`~wag_gym.envs.WholeArmGraspEnv.snapshot`). From
+    a subgoal a next switching time is drawn uniformly on ``[t + min_segment, t_goal]`` (on the
+    ``task.dt`` grid, with the final-segment rule), and every mode the env admits there (times
+    ``null_levels`` for the redundant modes) is stepped; each success is a child subgoal
+    (fig. 7). When none succeeds, the time is redrawn up to ``retries`` times. At a stopping
+    touch (``event_rule="decide"``) no time is drawn: the children are the modes of the new
+    contact set, each continuing the stopped segment (the branching the paper's "contacts never
+    break" planner does not have). The frontier grows to ``t_goal`` (fig. 8), at most
+    ``max_frontier`` subgoals per step (a random subset); this generation is repeated ``it_max``
+    times from the root, re-using every segment already stepped (same subgoal, mode, level and
+    end time), and the cheapest plan of eq. 31 over all goal subgoals is returned. It is a
+    function of ``seed``. With today's decisions it draws from the same distribution as
+    :class:`baselines.planner.RandomizedPlanner` but is a separate implementation: the
+    paper's reproduction uses that one.
+
+    Args:
+        env: The native environment, reset (searched on its :meth:`planning_copy`).
+        it_max: Generations of subgoals (the paper's ``it_max``), >= 1.
+        seed: Seed of ``numpy.random.default_rng``.
+        null_levels: Levels of ``null_motion`` tried for redundant modes (with ``redundancy``).
+        retries: Redraws of the switching time after a draw with no feasible mode, >= 0.
+        max_frontier: Subgoals expanded per step at most (None: all), >= 1.
+
+    Returns:
+        The :class:`DecisionPlan` (``complete`` is always True).
+
+    Raises:
+        ValueError: for a bad count or null level.
+    """
+    start = time.perf_counter()
+    env = getattr(env, "unwrapped", env)
+    for name, value, low in (("it_max", it_max, 1), ("seed", seed, 0), ("retries", retries, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    if max_frontier is not None and (
+        isinstance(max_frontier, bool) or not isinstance(max_frontier, int) or max_frontier < 1
+    ):
+        raise ValueError(f"max_frontier must be an integer >= 1 or None, got {max_frontier!r}")
+    levels = _check_levels(null_levels) if env.redundancy else [0.0]
+    rng = np.random.default_rng(seed)
+    twin = env.planning_copy()
+    T, dt, dmin = twin.task.t_goal, twin.task.dt, twin.min_segment
+    # node id -> (state, path); path entries (action, mode, start, level, touched)
+    nodes: dict[int, tuple[dict, list]] = {0: (twin.snapshot(), [])}
+    children: dict[tuple, int | None] = {}  # (node, mode index, level, t_next) -> child or None
+    goals: list[tuple[float, list]] = []
+    stats = {"evals": 0, "refused": 0}
+
+    def draw(t: float) -> float:
+        lo, hi = t + dmin, T
+        t_next = T if lo >= hi else round(rng.uniform(lo, hi) / dt) * dt
+        t_next = min(max(t_next, lo), T)
+        return T if T - t_next < dmin else t_next
+
+    def expand(node_id: int) -> list[int]:
+        state, path = nodes[node_id]
+        twin.restore(state)
+        modes = [decode_mode(int(i), twin.contacts) for i in np.flatnonzero(twin.action_masks())]
+        admitted = []
+        for mode in modes:
+            if twin.mode_refusal(mode)[0]:
+                stats["refused"] += 1
+            else:
+                admitted.append(mode)
+        continuing, t0 = twin.continuing, twin.t
+        tried: set[float] = set()
+        for _ in range(1 + retries):
+            t_next = T if continuing else draw(t0)
+            if t_next in tried:
+                continue
+            tried.add(t_next)
+            out = []
+            for mode in admitted:
+                for level in levels if redundant(mode) else [0.0]:
+                    key = (node_id, mode.text, level, t_next)
+                    if key not in children:
+                        twin.restore(state)
+                        stats["evals"] += 1
+                        action = native_action(twin, mode, t_next, level)
+                        _, _, terminated, _, info = twin.step(action)
+                        child = None
+                        if not info["failure_code"]:
+                            step = [*path, (action, str(mode), t0, level, twin.continuing)]
+                            if terminated:
+                                goals.append((twin.episode_cost, step))
+                            else:
+                                child = len(nodes)
+                                nodes[child] = (twin.snapshot(), step)
+                        children[key] = child
+                    if children[key] is not None:
+                        out.append(children[key])
+            if out or continuing:
+                return out
+        return []
+
+    for _ in range(it_max):
+        frontier = [0]
+        while frontier:
+            produced = [c for n in frontier for c in expand(n)]
+            if max_frontier is not None and len(produced) > max_frontier:
+                keep = np.sort(rng.choice(len(produced), max_frontier, replace=False))
+                produced = [produced[i] for i in keep]
+            frontier = produced
+    plan = DecisionPlan(found=False, n_evaluations=stats["evals"], n_refused=stats["refused"])
+    if goals:
+        cost, path = min(goals, key=lambda g: g[0])
+        plan = _plan_of(path, cost, stats)
+    plan.wall_time = time.perf_counter() - start
+    return plan

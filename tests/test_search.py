@@ -9,7 +9,7 @@ import pytest
 
 import wag_gym  # noqa: F401  (registers the ids)
 from baselines.policies import exhaustive_search
-from baselines.search import decision_search, redundant
+from baselines.search import decision_planner, decision_search, redundant
 from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
 from wag_gym.failures import FailureCode
 from wag_gym.grasp import admissible_grasps
@@ -199,3 +199,42 @@ def test_fraction_for_the_final_segment_after_a_late_touch():
     assert env.fraction_for(env.task.t_goal) == 1.0
     with pytest.raises(ValueError, match="must be >= t \\+ min_segment"):
         env.fraction_for(env.task.t_goal - 0.01)
+
+
+# ------------------------------------------------------------------ decision_planner
+def test_the_planner_is_a_function_of_its_seed_and_its_plan_replays():
+    env = _model(event_rule="decide", redundancy=True)
+    a = decision_planner(env, it_max=2, seed=4, null_levels=(-1.0, 0.0, 1.0))
+    b = decision_planner(env, it_max=2, seed=4, null_levels=(-1.0, 0.0, 1.0))
+    assert a.found and (a.modes, a.starts, a.cost) == (b.modes, b.starts, b.cost)
+    assert [x[1].tobytes() for x in a.actions] == [x[1].tobytes() for x in b.actions]
+    env.reset(seed=0)
+    for action in a.actions:
+        _, _, term, _, info = env.step(action)
+    assert term and info["is_success"] and env.episode_cost == a.cost
+    env.reset(seed=0)
+    more = decision_planner(env, it_max=6, seed=4, null_levels=(-1.0, 0.0, 1.0))
+    assert more.cost <= a.cost  # later generations only add subgoals (same first draws)
+    best = decision_search(_model(event_rule="decide", redundancy=True), grid=0.25,
+                           null_levels=(-1.0, 0.0, 1.0), max_evaluations=3000)  # fmt: skip
+    assert best.cost <= more.cost * 1.02  # the grid optimum is about as good
+
+
+def test_the_planner_branches_at_a_touch():
+    env = _touched()
+    res = decision_planner(env, it_max=1, seed=0)
+    assert res.found and res.modes == ["-RSS"] and res.n_evaluations == 2
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"it_max": 0}, "it_max must be an integer >= 1, got 0"),
+        ({"retries": -1}, "retries must be an integer >= 0"),
+        ({"max_frontier": 0}, "max_frontier must be an integer >= 1 or None, got 0"),
+        ({"null_levels": ("a",)}, "null_levels must be numbers"),
+    ],
+)
+def test_the_planner_rejects_bad_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        decision_planner(_model(redundancy=True), **kwargs)
