@@ -221,7 +221,9 @@ def _figures(cfg: dict, out: Path) -> list[str]:
                 f"default task, {what}; executed cost {record.cost:.2f}, success {record.success}"
             )
             planner_run = isinstance(policy, PlannerPolicy)
-            result = policy.result if planner_run else None
+            # the paper's planner draws its transition graph; a plan on the env's decisions
+            # (an env with further decisions) is drawn as the episode executed it
+            result = policy.result if planner_run and hasattr(policy.result, "graph") else None
             files = episode_figures(
                 env, result, out / "figures", label, suffix=suffix, trajectory=planner_run
             )

@@ -2,7 +2,8 @@
 
 ``python -m experiments.dexterous_tier [--config experiments/configs/dexterous_tier.yaml]
 [--records results/reachable_set/records.jsonl] [--out wag_gym/envs/data/dexterous_tier.json]
-[--quick]`` reads the study's records (:mod:`experiments.reachable_set`) and keeps:
+[--checks results/dexterous_tier/checks.jsonl] [--quick]`` reads the study's records
+(:mod:`experiments.reachable_set`) and keeps:
 
 * **dexterous** tasks: draws that rolling alone does not solve from any grasp the study tried
   (lever (ii) unsolved) and that a lever with further decisions solves. Each is then checked
@@ -135,12 +136,56 @@ def _tier_env_solves(draw, grasp, study: dict, cfg: dict):
     )
 
 
-def build(cfg: dict, records_path: str | Path, out: str | Path, command: str) -> dict:
-    """Select, check and split the tier; write ``out``; return the written document."""
-    from experiments.provenance import file_sha256, machine_info, utc_now
+def _check_candidate(rec: dict, study: dict, cfg: dict) -> dict:
+    """The checks of one dexterous candidate: ``{"wide_seed", "entry"}`` when it is kept,
+    ``{"wide_seed", "why"}`` when a check drops it."""
     from experiments.reachable_set import diverse_grasps, plan_text
     from wag_gym.envs.task_family import seeded_wide_task
     from wag_gym.grasp import admissible_grasps
+
+    seed = rec["seed"]
+    draw = seeded_wide_task(seed)
+    lever = _least(rec)
+    plan = _solving_plan(rec, lever)
+    spread = diverse_grasps(
+        draw.grasp.theta, admissible_grasps(draw.task), study["grasps"], study["grasp_delta"]
+    )
+    grasp = spread[plan["grasp"]]
+    g = _rolling_from_more_grasps(draw, study, cfg)
+    if g is not None:
+        return {"wide_seed": seed, "why": f"rolling solves from grasp {g}"}
+    res = _tier_env_solves(draw, grasp, study, cfg)
+    if not res.found:
+        return {
+            "wide_seed": seed,
+            "why": f"the tier's env found no plan in {res.n_evaluations} evaluations",
+        }
+    derived = np.array_equal(grasp.theta, draw.grasp.theta)
+    entry = {
+        "wide_seed": seed,
+        "grasp": -1 if derived else _admissible_index(draw.task, grasp.theta),
+        "theta": [float(v) for v in grasp.theta],
+        "kind": "dexterous",
+        "solved_by": lever,
+        "plan": plan_text(plan),
+        "tier_plan": " ".join(res.modes),
+        "tier_plan_cost": res.cost,
+        "tier_plan_actions": [[int(i), *(float(v) for v in p)] for i, p in res.actions],
+    }
+    return {"wide_seed": seed, "entry": entry}
+
+
+def build(
+    cfg: dict, records_path: str | Path, out: str | Path, command: str, checks: str | Path
+) -> dict:
+    """Select, check and split the tier; write ``out``; return the written document.
+
+    ``checks``: a JSON-lines file of the candidates' checks, appended as each finishes; a rerun
+    with the same settings resumes from it (only new candidates are checked).
+    """
+    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.reachable_set import plan_text
+    from wag_gym.envs.task_family import seeded_wide_task
 
     start = time.perf_counter()
     records_path = Path(records_path)
@@ -153,37 +198,32 @@ def build(cfg: dict, records_path: str | Path, out: str | Path, command: str) ->
         for r in records
         if not r["levers"]["rolling_grasps"]["solved"] and _least(r) in _DEXTEROUS_LEVERS
     ][: cfg["max_candidates"]]
+    checks_path = Path(checks)
+    key = {"settings": {k: cfg[k] for k in CONFIG_KEYS if k != "max_candidates"}, "study": study}
+    done = {}
+    if checks_path.is_file():
+        for line in checks_path.read_text().splitlines():
+            try:
+                c = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interrupted run
+            if c.get("key") == key:
+                done[c["wide_seed"]] = c
+    checks_path.parent.mkdir(parents=True, exist_ok=True)
+    with checks_path.open("w") as fh:
+        for c in done.values():
+            fh.write(json.dumps(c) + "\n")
     for rec in candidates:
-        draw = seeded_wide_task(rec["seed"])
-        lever = _least(rec)
-        plan = _solving_plan(rec, lever)
-        spread = diverse_grasps(
-            draw.grasp.theta, admissible_grasps(draw.task), study["grasps"], study["grasp_delta"]
-        )
-        grasp = spread[plan["grasp"]]
-        g = _rolling_from_more_grasps(draw, study, cfg)
-        if g is not None:
-            rejected.append({"wide_seed": rec["seed"], "why": f"rolling solves from grasp {g}"})
-            continue
-        res = _tier_env_solves(draw, grasp, study, cfg)
-        if not res.found:
-            why = f"the tier's env found no plan in {res.n_evaluations} evaluations"
-            rejected.append({"wide_seed": rec["seed"], "why": why})
-            continue
-        derived = np.array_equal(grasp.theta, draw.grasp.theta)
-        dexterous.append(
-            {
-                "wide_seed": rec["seed"],
-                "grasp": -1 if derived else _admissible_index(draw.task, grasp.theta),
-                "theta": [float(v) for v in grasp.theta],
-                "kind": "dexterous",
-                "solved_by": lever,
-                "plan": plan_text(plan),
-                "tier_plan": " ".join(res.modes),
-                "tier_plan_cost": res.cost,
-                "tier_plan_actions": [[int(i), *(float(v) for v in p)] for i, p in res.actions],
-            }
-        )
+        if rec["seed"] not in done:
+            c = {"key": key, **_check_candidate(rec, study, cfg)}
+            done[rec["seed"]] = c
+            with checks_path.open("a") as fh:
+                fh.write(json.dumps(c) + "\n")
+        c = done[rec["seed"]]
+        if "why" in c:
+            rejected.append({"wide_seed": c["wide_seed"], "why": c["why"]})
+        else:
+            dexterous.append(c["entry"])
     n_rolling = math.floor(cfg["rolling_fraction"] * len(dexterous) / (1 - cfg["rolling_fraction"]))
     for rec in records:
         if len(rolling) >= n_rolling:
@@ -277,6 +317,11 @@ def main(argv: list[str] | None = None) -> int:
         "--records", default="results/reachable_set/records.jsonl", help="the study's records"
     )
     parser.add_argument("--out", default=str(DEXTEROUS_TIER_FILE), help="the tier file (JSON)")
+    parser.add_argument(
+        "--checks",
+        default="results/dexterous_tier/checks.jsonl",
+        help="the candidates' checks (resumed from when the settings match)",
+    )
     parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
     try:
         args = parser.parse_args(argv)
@@ -290,7 +335,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"--records {args.records!r} is not a file: run python -m experiments.reachable_set"
             )
         command = "python -m experiments.dexterous_tier" + (" --quick" if args.quick else "")
-        doc = build(cfg, args.records, args.out, command)
+        doc = build(cfg, args.records, args.out, command, args.checks)
     except (ValueError, OSError) as exc:
         return report(exc)
     c = doc["header"]["counts"]

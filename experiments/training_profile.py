@@ -10,14 +10,16 @@ Reads ``experiments/configs/training_profile.yaml`` and, top to bottom:
    :mod:`agents.train` (outputs ``{runs}/{algo}-{env id}-s{seed}/``);
 2. ranks the algorithms of each fixed-task variant by their final evaluation (highest success
    rate, then lowest cost, mean over the seeds) and trains the winner of the variant named by
-   each ``randomized`` entry's ``like`` on that randomized variant, once per seed;
+   each ``randomized`` entry's ``like`` (or the entry's own ``algo``) on that randomized variant
+   (a randomized-family or a dexterous-tier id), once per seed;
 3. writes the learning curves into ``--curves-out``: ``curves.csv`` (every evaluation row of
    every run), ``summary.md`` (final success and cost per algorithm, mean and spread over the
    seeds, training time, the profile's measured duration) and ``learning_curves_{group}.png``
-   (cost of the successful evaluation episodes and success rate against environment steps and
-   against wall time; mean line, a band of one standard deviation over the seeds), with the
-   model costs of the exhaustive grid and the planner (it_max = 10) on the same evaluation tasks
-   as reference lines;
+   per group (fixed-task, randomized, dexterous: cost of the successful evaluation episodes and
+   success rate against environment steps and against wall time; mean line, a band of one
+   standard deviation over the seeds), with the zero-decision plans (``fixed``: all-rolling in
+   one segment, ``fixed-4``: in four), the planner (it_max = 10) and the exhaustive grid on the
+   same evaluation tasks and env as reference lines (cost and success);
 4. copies the best seed of the best algorithm of every variant to
    ``{pretrained-dir}/{env id}/`` (model, config, versions, logs): the agents the benchmark ships.
 
@@ -39,6 +41,7 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import yaml
 from tqdm import tqdm
@@ -77,7 +80,12 @@ SHIPPED_FILES = (
 )
 
 #: Reference policies drawn on the cost panels (model costs on the evaluation tasks).
-REFERENCES = (("exhaustive", {"grid": 0.25}), ("planner", {"it_max": 10, "seed": 0}))
+REFERENCES = (
+    ("fixed", {"n_segments": 1}),
+    ("fixed", {"n_segments": 4}),
+    ("planner", {"it_max": 10, "seed": 0}),
+    ("exhaustive", {"grid": 0.25}),
+)
 
 
 @dataclass(frozen=True)
@@ -144,9 +152,14 @@ def load_profile_config(path: str | Path = PROFILE_CONFIG, quick: bool = False) 
         get_algo(e["algo"], e["env_id"])
     variants = {e["env_id"] for e in fixed}
     for e in randomized:
-        if set(e) != {"env_id", "like", "timesteps"}:
-            raise UsageError(f"a randomized entry needs exactly env_id, like, timesteps; got {e!r}")
-        if e["like"] not in variants:
+        if set(e) not in ({"env_id", "like", "timesteps"}, {"env_id", "algo", "timesteps"}):
+            raise UsageError(
+                "a randomized entry needs env_id, timesteps and one of like (a fixed env_id) or "
+                f"algo; got {e!r}"
+            )
+        if "algo" in e:
+            get_algo(e["algo"], e["env_id"])
+        elif e["like"] not in variants:
             raise UsageError(f"randomized {e['env_id']}: like={e['like']!r} is not a fixed env_id")
     if cfg.get("timesteps") is not None:
         for e in fixed + randomized:
@@ -232,8 +245,10 @@ def _best(runs: dict[tuple[str, str], dict[int, Path]], env_id: str) -> tuple[st
     return algo, seed, seeds[seed]
 
 
-def _references(run_dir: Path) -> dict[str, float]:
-    """Model costs of :data:`REFERENCES` on a run's evaluation tasks (mean over the tasks)."""
+def _references(run_dir: Path) -> dict[str, dict[str, float]]:
+    """Model cost and success of :data:`REFERENCES` on a run's evaluation tasks, on the run's
+    env (its family and decisions): ``{name: {"cost": mean over the successes, "success"}}``.
+    The zero-decision plans (``fixed``) are the ones a learned agent must beat."""
     from baselines.policies import make_policy
     from wag_gym.evaluation.harness import evaluate
 
@@ -241,9 +256,13 @@ def _references(run_dir: Path) -> dict[str, float]:
     tasks = eval_task_seeds(config["env_id"], run_settings(config))
     out = {}
     for kind, params in REFERENCES:
-        records = evaluate(make_policy(kind, **params), "WholeArmGrasp-v0", tasks, physics="model")
+        name = "fixed-4" if params.get("n_segments") == 4 else f"{kind} {params}"
+        records = evaluate(make_policy(kind, **params), config["env_id"], tasks, physics="model")
         costs = [r.cost for r in records if r.success]
-        out[f"{kind} {params}"] = float(np.mean(costs)) if costs else math.nan
+        out[name] = {
+            "cost": float(np.mean(costs)) if costs else math.nan,
+            "success": float(np.mean([r.success for r in records])),
+        }
     return out
 
 
@@ -275,18 +294,21 @@ def _plot_group(title: str, group: dict, references: dict[str, float], path: Pat
                 ax = axes[row, col]
                 (line,) = ax.plot(x, mean, marker=".", label=label if row + col == 0 else None)
                 ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
-    for name, value in references.items():
-        for ax in axes[0]:
-            if math.isfinite(value):
-                ax.axhline(value, ls="--", lw=0.9, color="0.3" if "exh" in name else "0.6")
-        axes[0, 1].annotate(
-            f"{name}: {value:.2f}",
-            (1.0, value),
-            xycoords=("axes fraction", "data"),
-            ha="right",
-            va="bottom",
-            fontsize=7,
-        )
+    for name, ref in references.items():
+        style = {"ls": ":" if name.startswith("fixed") else "--", "lw": 0.9,
+                 "color": "0.3" if "exh" in name else "0.6"}  # fmt: skip
+        for row, value, text in (
+            (0, ref["cost"], f"{name}: {ref['cost']:.2f}"),
+            (1, ref["success"], f"{name}: {100 * ref['success']:.0f} %"),
+        ):
+            if not math.isfinite(value):
+                continue
+            for ax in axes[row]:
+                ax.axhline(value, **style)
+            axes[row, 1].annotate(
+                text, (1.0, value), xycoords=("axes fraction", "data"), ha="right",
+                va="bottom", fontsize=7,
+            )  # fmt: skip
     axes[0, 0].set_ylabel("eval torque cost, successes (eq. 31) [N$^2$m$^2$s]")
     axes[1, 0].set_ylabel("eval success rate")
     axes[1, 0].set_xlabel("environment steps (decisions)")
@@ -300,6 +322,10 @@ def _plot_group(title: str, group: dict, references: dict[str, float], path: Pat
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.2f}" if math.isfinite(value) else "-"
 
 
 def _fmt_mean_std(values: list[float], spec: str = ".2f") -> str:
@@ -364,9 +390,19 @@ def _write_curves(cfg, runs, groups, refs, best, durations, total, out: Path) ->
             f"{_fmt_mean_std([r['mean_cost'] for r in last])} | "
             f"{best[env_id][1] if tag else '-'} | {_fmt_mean_std(times, '.0f')} |"
         )
-    lines += ["", "Reference model costs on the same evaluation tasks (mean over the tasks):", ""]
+    lines += [
+        "",
+        "References on the same evaluation tasks and env (model cost over the successful tasks, "
+        "success rate); `fixed` and `fixed-4` are the zero-decision plans:",
+        "",
+    ]
     for name, ref in refs.items():
-        lines += [f"- {name}: " + ", ".join(f"{k}: {v:.2f}" for k, v in ref.items())]
+        lines += [
+            f"- {name}: "
+            + ", ".join(
+                f"{k}: {_fmt(v['cost'])} ({100 * v['success']:.0f} %)" for k, v in ref.items()
+            )
+        ]
     lines += [
         "",
         "Figures: " + ", ".join(f"`{f.name}`" for f in files[1:]) + "; every row in `curves.csv`.",
@@ -418,14 +454,17 @@ def run_full(
         fixed = trainer.run(fixed_jobs, bar)
         best = {e["env_id"]: _best(fixed, e["env_id"]) for e in cfg["fixed"]}
         random_jobs = [
-            trainer.job(best[e["like"]][0], e["env_id"], s, e["timesteps"])
+            trainer.job(e.get("algo") or best[e["like"]][0], e["env_id"], s, e["timesteps"])
             for e in cfg["randomized"]
             for s in seeds
         ]
         randomized = trainer.run(random_jobs, bar)
     train_time = time.perf_counter() - start
     best |= {e["env_id"]: _best(randomized, e["env_id"]) for e in cfg["randomized"]}
-    groups = {"fixed-task": fixed, "randomized": randomized}
+    groups: dict[str, dict] = {"fixed-task": fixed, "randomized": {}, "dexterous": {}}
+    for key, seeds_runs in randomized.items():
+        family = gym.spec(key[1]).kwargs.get("task_family")
+        groups["dexterous" if family == "dexterous" else "randomized"][key] = seeds_runs
     refs = {
         name: _references(next(iter(next(iter(g.values())).values())))
         for name, g in groups.items()

@@ -35,6 +35,7 @@ from experiments.figures import (
     plot_transition_graph,
 )
 from experiments.run_planner import main as plan_main
+from wag_gym.envs.task_family import dexterous_split
 from wag_gym.evaluation.harness import (
     RECORD_FIELDS,
     EpisodeRecord,
@@ -352,6 +353,25 @@ def test_benchmark_quick(tmp_path):
     assert res["meta"]["physics"] == "pybullet"
     for name in ("agent-discrete", "agent-random-box"):  # every shipped agent is drawn
         assert _is_png(out / "figures" / f"transition_graph_{name}.png")
+
+
+def test_dexterous_benchmark_quick(tmp_path):
+    """The tier's benchmark: every baseline on the tier's env, the exhaustive search on its
+    decisions solving a tier task the zero-decision plans fail."""
+    from experiments import CONFIG_DIR
+
+    config = CONFIG_DIR / "dexterous.yaml"
+    assert load_benchmark_config(config)["task_seeds"] == list(dexterous_split("held_out"))
+    res = run_benchmark(config=config, out=tmp_path / "dex", quick=True)
+    rows = {
+        (r["policy"], r["task_set"]): r
+        for r in csv.DictReader((tmp_path / "dex" / "table.csv").open())
+    }
+    tier = next(k for p, k in rows if p == "fixed" and k != "default")
+    assert float(rows[("exhaustive", tier)]["success_rate"]) > float(
+        rows[("fixed", tier)]["success_rate"]
+    )
+    assert res["meta"]["physics"] == "pybullet"
 
 
 def test_paper_quick(tmp_path):

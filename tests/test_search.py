@@ -188,7 +188,7 @@ def test_answer_touch_replays_the_join_rule_in_a_decide_env():
     assert str(env.join_mode) == "-RSS" and _model().join_mode is None
     _, _, term, _, info = env.step(answer_touch(env))
     assert term and info["is_success"] and env.decisions == 3
-    # the same motion; the touch instant's torque enters the stopped segment's last trapezoid
+    # the same motion; the touch instant's torque enters the stopped segment's Simpson sum
     # before the touch (the join rule's after it): 4e-5 apart
     assert env.episode_cost == pytest.approx(join.episode_cost, rel=1e-4)
 

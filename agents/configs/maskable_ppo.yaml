@@ -42,3 +42,12 @@ WholeArmGraspDiscrete-v0: {}
 WholeArmGraspRandomDiscrete-v0:
   env_kwargs:
     task_pool: 64
+
+# The dexterous tier (Discrete(240): 16 modes x 5 time bins x null levels -1/0/1): the tasks need
+# sliding and whole-arm modes, so the policy must keep exploring past the safe all-rolling plan
+# (which fails on most of them): a small entropy bonus, and evaluation on the tier's train split
+# (agents.envs.eval_task_seeds; the held-out split is the benchmark's).
+WholeArmGraspDexterousDiscrete-v0:
+  ent_coef: 0.01
+  eval:
+    n_episodes: 12
