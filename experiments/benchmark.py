@@ -360,6 +360,7 @@ def run(
     out: str | Path = "results/benchmark",
     quick: bool = False,
     pretrained_dir: str | Path | None = None,
+    physics: str | None = None,
 ) -> dict:
     """Run every policy of ``config`` and write the results (see the module docstring).
 
@@ -368,6 +369,7 @@ def run(
         out: Output directory.
         quick: Apply the config's ``quick`` overlay.
         pretrained_dir: Where the agents' ``pretrained`` ids live (default the shipped ones).
+        physics: Overrides the config's ``physics`` (``"model"`` or ``"pybullet"``).
 
     Returns:
         The summary written to ``summary.json``.
@@ -380,6 +382,8 @@ def run(
 
     start = time.perf_counter()
     cfg = load_benchmark_config(config, quick, pretrained_dir)
+    if physics is not None:
+        cfg["physics"] = physics
     out = writable_dir(out)
     tasks = [None, *cfg["task_seeds"]]
     units = sum(len(e["seeds"] or [None]) for e in cfg["policies"]) * len(tasks)
@@ -462,6 +466,13 @@ def parser() -> ArgumentParser:
     p.add_argument(
         "--reuse", action="store_true", help="--full: keep runs whose model.zip already exists"
     )
+    p.add_argument(
+        "--physics",
+        choices=("pybullet", "model"),
+        default=None,
+        help="run the episodes in this physics instead of the config's (the plans stay the "
+        "model's; 'model' measures what the plans reach before execution)",
+    )
     return p
 
 
@@ -488,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"curves in {args.curves_out}; agents in {res['pretrained_dir']}"
             )
             pretrained = res["pretrained_dir"]
-        res = run(args.config, args.out, args.quick, pretrained)
+        res = run(args.config, args.out, args.quick, pretrained, physics=args.physics)
     except ValueError as exc:  # UsageError and the checks of the configs' values
         return report(exc)
     print(f"wrote {args.out}/table.md ({res['meta']['run_time']:.1f} s)")

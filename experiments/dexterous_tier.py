@@ -25,7 +25,9 @@ The tasks are split in seed order within each kind: every ``held_out_every``-th 
 is the package's :data:`wag_gym.envs.task_family.DEXTEROUS_TIER_FILE` (read by
 :func:`~wag_gym.envs.task_family.dexterous_task`), with a header naming the machine, the
 commit, the config and its SHA-256, the records' SHA-256 and the wall time, and a per-draw
-``rejected`` list with the reason of every candidate that a check dropped.
+``rejected`` list with the reason of every candidate that a check dropped. ``--figures`` gets
+the whole-arm figures (:func:`whole_arm_figures`: snapshots like the paper's fig. 11, the
+torques and forces) of a held-out tier plan with first links touching, executed in PyBullet.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["TIER_CONFIG", "CONFIG_KEYS", "build", "main"]
+__all__ = ["TIER_CONFIG", "CONFIG_KEYS", "build", "whole_arm_figures", "main"]
 
 #: The builder's config.
 TIER_CONFIG = CONFIG_DIR / "dexterous_tier.yaml"
@@ -277,6 +279,39 @@ def build(
     return doc
 
 
+def whole_arm_figures(doc: dict, out_dir: str | Path, physics: str = "pybullet") -> list[Path]:
+    """Figures of a whole-arm plan (the paper's fig. 11 and the forces, with first links in
+    contact): the tier plan of the first held-out dexterous task whose plan has both first
+    links touching (else any first link), executed on the tier's env.
+
+    Returns:
+        The files written (none when no tier plan uses a first link).
+    """
+    import gymnasium as gym
+
+    from experiments.figures import episode_figures
+
+    tasks = doc["tasks"]
+    held = [i for i, e in enumerate(tasks) if e["kind"] == "dexterous" and e["split"] == "held_out"]
+    order = [i for i in held if "SSSS" in tasks[i]["tier_plan"]] + [
+        i for i in held if any(m[0] != "-" or m[2] != "-" for m in tasks[i]["tier_plan"].split())
+    ]
+    if not order:
+        return []
+    i = order[0]
+    env = gym.make("WholeArmGraspDexterous-v0", physics=physics)
+    env.reset(options={"task_seed": i})
+    for index, u, null in tasks[i]["tier_plan_actions"]:
+        _, _, term, _, info = env.step((int(index), np.array([u, null], np.float32)))
+    label = (
+        f"tier task {i} (wide draw {tasks[i]['wide_seed']}), plan {tasks[i]['tier_plan']}; "
+        f"executed cost {env.unwrapped.episode_cost:.2f}, success {info['is_success']}"
+    )
+    files = episode_figures(env, None, out_dir, label, suffix=f"_tier{i}", trajectory=False)
+    env.close()
+    return files
+
+
 def _check(cfg: dict) -> None:
     from wag_gym.evaluation.config import UsageError
 
@@ -322,6 +357,10 @@ def main(argv: list[str] | None = None) -> int:
         default="results/dexterous_tier/checks.jsonl",
         help="the candidates' checks (resumed from when the settings match)",
     )
+    parser.add_argument(
+        "--figures", default="results/dexterous_tier", help="where the whole-arm figures go"
+    )
+    parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
     try:
         args = parser.parse_args(argv)
@@ -336,12 +375,14 @@ def main(argv: list[str] | None = None) -> int:
             )
         command = "python -m experiments.dexterous_tier" + (" --quick" if args.quick else "")
         doc = build(cfg, args.records, args.out, command, args.checks)
+        figures = [] if args.no_figures else whole_arm_figures(doc, args.figures)
     except (ValueError, OSError) as exc:
         return report(exc)
     c = doc["header"]["counts"]
     print(
         f"wrote {args.out} ({doc['header']['wall_time']:.0f} s): dexterous {c['dexterous']}, "
-        f"rolling {c['rolling']}, rejected {len(doc['header']['rejected'])}"
+        f"rolling {c['rolling']}, rejected {len(doc['header']['rejected'])}; figures: "
+        + (", ".join(str(f) for f in figures) or "none")
     )
     return 0
 

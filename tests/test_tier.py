@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -78,3 +81,33 @@ def test_the_dexterous_ids_draw_only_training_tasks():
     env.reset(options={"task_seed": dexterous_split("held_out")[0]})  # selectable by index
     assert env.unwrapped.task == dexterous_task(dexterous_split("held_out")[0])[0]
     env.close()
+
+
+def test_the_builder_checks_candidates_and_resumes(tmp_path, monkeypatch):
+    """``experiments.dexterous_tier --quick`` on the committed study's records: the first
+    candidates are checked (rolling from one more grasp, the tier's env), written, and a rerun
+    checks nothing again."""
+    from experiments import dexterous_tier
+
+    records = Path(__file__).resolve().parents[1] / "results/reachable_set/records.jsonl"
+    argv = ["--quick", "--records", str(records), "--out", str(tmp_path / "tier.json"),
+            "--checks", str(tmp_path / "checks.jsonl")]  # fmt: skip
+    assert dexterous_tier.main(argv) == 0
+    doc = json.loads((tmp_path / "tier.json").read_text())
+    checks = (tmp_path / "checks.jsonl").read_text().splitlines()
+    assert doc["header"]["n_candidates"] == len(checks) == 2
+    kept = [e for e in doc["tasks"] if e["kind"] == "dexterous"]
+    assert len(kept) + len(doc["header"]["rejected"]) == 2
+    for e in kept:  # the committed tier names the same plan for the same draw
+        same = [t for t in TASKS if t["wide_seed"] == e["wide_seed"]]
+        assert not same or same[0]["theta"] == e["theta"]
+
+    def no_check(*args):
+        raise AssertionError("a resumed build checked a candidate again")
+
+    monkeypatch.setattr(dexterous_tier, "_check_candidate", no_check)
+    assert dexterous_tier.main(argv) == 0  # resumed from the checks file
+    assert (tmp_path / "checks.jsonl").read_text().splitlines() == checks
+    assert json.loads((tmp_path / "tier.json").read_text())["tasks"] == doc["tasks"]
+    missing = ["--quick", "--records", str(tmp_path / "none.jsonl"), "--out", str(tmp_path / "x")]
+    assert dexterous_tier.main(missing) == 2  # one line on stderr, no traceback

@@ -47,8 +47,12 @@ __all__ = [
     "versions",
 ]
 
-BOX_IDS = ("WholeArmGraspBox-v0", "WholeArmGraspRandomBox-v0")
-DISCRETE_IDS = ("WholeArmGraspDiscrete-v0", "WholeArmGraspRandomDiscrete-v0")
+BOX_IDS = ("WholeArmGraspBox-v0", "WholeArmGraspRandomBox-v0", "WholeArmGraspDexterousBox-v0")
+DISCRETE_IDS = (
+    "WholeArmGraspDiscrete-v0",
+    "WholeArmGraspRandomDiscrete-v0",
+    "WholeArmGraspDexterousDiscrete-v0",
+)
 
 
 @dataclass(frozen=True)
