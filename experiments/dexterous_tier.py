@@ -145,6 +145,7 @@ def _check_candidate(rec: dict, study: dict, cfg: dict) -> dict:
     from wag_gym.envs.task_family import seeded_wide_task
     from wag_gym.grasp import admissible_grasps
 
+    start = time.perf_counter()
     seed = rec["seed"]
     draw = seeded_wide_task(seed)
     lever = _least(rec)
@@ -155,12 +156,14 @@ def _check_candidate(rec: dict, study: dict, cfg: dict) -> dict:
     grasp = spread[plan["grasp"]]
     g = _rolling_from_more_grasps(draw, study, cfg)
     if g is not None:
-        return {"wide_seed": seed, "why": f"rolling solves from grasp {g}"}
+        why = f"rolling solves from grasp {g}"
+        return {"wide_seed": seed, "why": why, "wall_time": time.perf_counter() - start}
     res = _tier_env_solves(draw, grasp, study, cfg)
     if not res.found:
         return {
             "wide_seed": seed,
             "why": f"the tier's env found no plan in {res.n_evaluations} evaluations",
+            "wall_time": time.perf_counter() - start,
         }
     derived = np.array_equal(grasp.theta, draw.grasp.theta)
     entry = {
@@ -174,7 +177,7 @@ def _check_candidate(rec: dict, study: dict, cfg: dict) -> dict:
         "tier_plan_cost": res.cost,
         "tier_plan_actions": [[int(i), *(float(v) for v in p)] for i, p in res.actions],
     }
-    return {"wide_seed": seed, "entry": entry}
+    return {"wide_seed": seed, "entry": entry, "wall_time": time.perf_counter() - start}
 
 
 def build(
@@ -260,6 +263,8 @@ def build(
             "machine": machine_info(),
             "finished": utc_now(),
             "wall_time": time.perf_counter() - start,
+            "checks_wall_time": sum(done[r["seed"]].get("wall_time", 0.0) for r in candidates),
+            "checks_without_wall_time": sum("wall_time" not in done[r["seed"]] for r in candidates),
             "n_draws": len(records),
             "n_candidates": len(candidates),
             "counts": {
@@ -281,8 +286,9 @@ def build(
 
 def whole_arm_figures(doc: dict, out_dir: str | Path, physics: str = "pybullet") -> list[Path]:
     """Figures of a whole-arm plan (the paper's fig. 11 and the forces, with first links in
-    contact): the tier plan of the first held-out dexterous task whose plan has both first
-    links touching (else any first link), executed on the tier's env.
+    contact): the tier plan of a held-out dexterous task whose plan has both first links
+    touching (else any first link), executed on the tier's env: the first such plan whose
+    execution succeeds (plans with both first links first).
 
     Returns:
         The files written (none when no tier plan uses a first link).
@@ -298,11 +304,15 @@ def whole_arm_figures(doc: dict, out_dir: str | Path, physics: str = "pybullet")
     ]
     if not order:
         return []
-    i = order[0]
     env = gym.make("WholeArmGraspDexterous-v0", physics=physics)
-    env.reset(options={"task_seed": i})
-    for index, u, null in tasks[i]["tier_plan_actions"]:
-        _, _, term, _, info = env.step((int(index), np.array([u, null], np.float32)))
+    for i in dict.fromkeys(order):  # the first whose execution succeeds, else the last tried
+        env.reset(options={"task_seed": i})
+        for index, u, null in tasks[i]["tier_plan_actions"]:
+            _, _, term, _, info = env.step((int(index), np.array([u, null], np.float32)))
+            if term:
+                break
+        if info["is_success"]:
+            break
     label = (
         f"tier task {i} (wide draw {tasks[i]['wide_seed']}), plan {tasks[i]['tier_plan']}; "
         f"executed cost {env.unwrapped.episode_cost:.2f}, success {info['is_success']}"
