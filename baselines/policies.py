@@ -172,13 +172,10 @@ def _decode(index: int, env) -> ContactMode:
 
 def answer_touch(env) -> NativeAction:
     """The zero-decision answer to a stopping touch (``env.continuing``): the join rule's mode
-    (``env.join_mode``) when the mask allows it, else the first allowed mode; the continuation
-    ends at the stopped segment's switching time whatever the fraction."""
-    mask = env.action_masks()
-    mode = env.join_mode
-    if not mask[mode_index(mode)]:
-        mode = _decode(int(np.flatnonzero(mask)[0]), env)
-    return native_action(env, mode, env.task.t_goal)
+    (``env.join_mode``), whatever the masks say, so that the episode goes as under today's
+    rule (and fails where the join rule fails: choosing another mode would be a decision).
+    The continuation ends at the stopped segment's switching time whatever the fraction."""
+    return native_action(env, env.join_mode, env.task.t_goal)
 
 
 def _grid_index(t: float, step: float) -> int:

@@ -50,6 +50,7 @@ from agents import PRETRAINED_DIR, train
 from agents.callbacks import EVAL_COLUMNS
 from agents.config import run_settings
 from agents.envs import eval_task_seeds
+from agents.ship import ship_run
 from experiments import CONFIG_DIR
 from experiments.provenance import machine_info
 from wag_gym.evaluation.config import UsageError, load_config
@@ -69,15 +70,6 @@ PROFILE_CONFIG = CONFIG_DIR / "training_profile.yaml"
 #: Columns of ``curves.csv``.
 CURVE_COLUMNS = ("algo", "env_id", "seed", *EVAL_COLUMNS)
 
-#: Files of a run copied into the pretrained directory (checkpoints and events are left out).
-SHIPPED_FILES = (
-    "model.zip",
-    "vecnormalize.pkl",
-    "config.yaml",
-    "versions.json",
-    "evaluations.csv",
-    "progress.csv",
-)
 
 #: Reference policies drawn on the cost panels (model costs on the evaluation tasks).
 REFERENCES = (
@@ -413,17 +405,7 @@ def _write_curves(cfg, runs, groups, refs, best, durations, total, out: Path) ->
 
 
 def _ship(best: dict[str, tuple[str, int, Path]], dest: Path) -> list[Path]:
-    written = []
-    for env_id, (_, _, run_dir) in best.items():
-        target = dest / env_id
-        if target.exists():
-            shutil.rmtree(target)
-        target.mkdir(parents=True)
-        for name in SHIPPED_FILES:
-            if (run_dir / name).is_file():
-                shutil.copy2(run_dir / name, target / name)
-        written.append(target)
-    return written
+    return [ship_run(run_dir, dest) for _, _, run_dir in best.values()]
 
 
 def run_full(

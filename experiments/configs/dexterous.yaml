@@ -6,6 +6,8 @@
 # tried, plus at most a third of rolling-solvable tasks for contrast. Every baseline runs on the
 # tier's env (event decisions and the null-space parameter on) through the one harness, in
 # PyBullet, on the default task and the tier's held-out split (never trained on).
+# `--physics model` runs the same episodes on the analytic model alone (what the plans reach
+# before execution): results/dexterous_model.
 
 env: WholeArmGraspDexterous-v0
 physics: pybullet
@@ -20,7 +22,11 @@ policies:
   - {name: greedy, kind: greedy, params: {grid: 0.25, horizons: [1, 2, 4]}}
   - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2]}
   - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2]}
-  - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 20000}}
+  - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000}}
+  # the shipped agent of the tier (python -m agents.train --algo maskable_ppo --env-id
+  # WholeArmGraspDexterousDiscrete-v0 --timesteps 30000 --n-envs 2 --seed 0, then
+  # python -m agents.ship on the run), acting through its Discrete(240) encoding
+  - {name: agent-dexterous-discrete, kind: agent, params: {pretrained: WholeArmGraspDexterousDiscrete-v0}}
 
 reference: exhaustive
 
