@@ -22,6 +22,12 @@ name           what it does
                cheapest replayed: the best-known cost on that grid, the reference.
 =============  ===============================================================================
 
+On an environment with further decisions (:func:`extended_decisions`: ``event_rule="decide"``,
+``redundancy`` or ``switch_on_move``) ``planner`` and ``exhaustive`` search the env's own
+decisions (:mod:`baselines.search`) and replay the native actions found. At a stopping touch
+the other baselines answer with the join rule's mode (:func:`answer_touch`): no decision, as
+under today's rule.
+
 Conventions shared by the planning policies:
 
 * **Feasibility of a segment** is what the environment's :meth:`step` demands: the mode passes

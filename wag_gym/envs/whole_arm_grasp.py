@@ -570,9 +570,8 @@ class WholeArmGraspEnv(gym.Env):
             raise RuntimeError(f"planning_copy() needs a reset env (status {self._status!r})")
         twin = copy.copy(self)
         twin.physics = "model"
-        twin._status = (
-            self._status
-        )  # copying marks a PyBullet env's copy 'unpickled'; ours has a world
+        # copy.copy marked a PyBullet env's copy "unpickled"; this one has its (model) world
+        twin._status = self._status
         twin.render_mode = None
         twin._window = HumanWindow(self.metadata["render_fps"])
         twin._physics = make_physics("model", None, self.solver_settings, self.min_segment)
