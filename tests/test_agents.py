@@ -418,3 +418,23 @@ def test_rl_zoo_trains_with_the_shipped_hyperparameters(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "env_kwargs={'physics': 'model'}" in proc.stdout  # the fast model physics
     assert list((tmp_path / "logs" / "ppo").glob("WholeArmGraspBox-v0_*/WholeArmGraspBox-v0.zip"))
+
+
+def test_ship_copies_a_run_and_refuses_an_unfinished_one(tmp_path):
+    from agents.ship import main as ship_main
+    from agents.ship import ship_run
+
+    run = tmp_path / "run"
+    run.mkdir()
+    assert ship_main([str(run), "--pretrained-dir", str(tmp_path / "pre")]) == 2  # no model.zip
+    with pytest.raises(ValueError, match="not a finished training run: no model.zip"):
+        ship_run(run, tmp_path / "pre")
+    (run / "model.zip").write_bytes(b"zip")
+    (run / "config.yaml").write_text("env_id: wag_gym:WholeArmGraspDexterousDiscrete-v0\n")
+    (run / "checkpoints").mkdir()
+    target = ship_run(run, tmp_path / "pre")
+    assert target == tmp_path / "pre" / "WholeArmGraspDexterousDiscrete-v0"
+    assert sorted(p.name for p in target.iterdir()) == ["config.yaml", "model.zip"]
+    (target / "stale.txt").write_text("old")  # a re-ship replaces the directory
+    assert ship_main([str(run), "--pretrained-dir", str(tmp_path / "pre")]) == 0
+    assert not (target / "stale.txt").exists()
