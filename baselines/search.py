@@ -109,6 +109,26 @@ def _plan_of(path: list, cost: float, stats: dict) -> DecisionPlan:
     )
 
 
+def _admitted_modes(env, stats: dict, observer=None) -> list[ContactMode]:
+    """The modes the env admits now, in mask order.
+
+    ``action_masks()`` is exact when some mode is feasible; when none is, it marks every counted
+    mode instead (so that maskable agents have an action). One refusal check of the first marked
+    mode tells the two apart; only then is each marked mode refused, counted in
+    ``stats["refused"]`` and reported to ``observer`` as in :func:`decision_search`.
+    """
+    modes = [decode_mode(int(i), env.contacts) for i in np.flatnonzero(env.action_masks())]
+    if not modes or not env.mode_refusal(modes[0])[0]:
+        return modes
+    for mode in modes:
+        why, code = env.mode_refusal(mode)
+        stats["refused"] += 1
+        if observer is not None:
+            info = {"failure": why, "failure_code": int(code), "failure_time": env.t}
+            observer(str(mode), env.t, env.t, {**info, "failure_link": -1})
+    return []
+
+
 def _grid_times(env, grid: float) -> list[float]:
     """The next switching times on the grid, longest first (``t_goal`` first)."""
     T = env.task.t_goal
@@ -174,15 +194,7 @@ def decision_search(
         state = twin.snapshot()
         t0 = twin.t
         times = [None] if twin.continuing else _grid_times(twin, grid)
-        for index in np.flatnonzero(twin.action_masks()):
-            mode = decode_mode(int(index), twin.contacts)
-            why, code = twin.mode_refusal(mode)
-            if why:
-                stats["refused"] += 1
-                if observer is not None:
-                    info = {"failure": why, "failure_code": int(code), "failure_time": t0}
-                    observer(str(mode), t0, t0, {**info, "failure_link": -1})
-                continue
+        for mode in _admitted_modes(twin, stats, observer):
             for t_next in times:
                 for level in levels if redundant(mode) else [0.0]:
                     if max_evaluations is not None and stats["evals"] >= max_evaluations:
@@ -283,13 +295,7 @@ def decision_planner(
     def expand(node_id: int) -> list[int]:
         state, path = nodes[node_id]
         twin.restore(state)
-        modes = [decode_mode(int(i), twin.contacts) for i in np.flatnonzero(twin.action_masks())]
-        admitted = []
-        for mode in modes:
-            if twin.mode_refusal(mode)[0]:
-                stats["refused"] += 1
-            else:
-                admitted.append(mode)
+        admitted = _admitted_modes(twin, stats)
         continuing, t0 = twin.continuing, twin.t
         tried: set[float] = set()
         for _ in range(1 + retries):

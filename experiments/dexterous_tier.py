@@ -64,16 +64,6 @@ CONFIG_KEYS = (
 _DEXTEROUS_LEVERS = ("modes", "modes_grasps", "event_decisions", "redundancy", "switch_on_move")
 
 
-def _least(rec: dict) -> str | None:
-    from experiments.reachable_set import CAPABILITIES
-
-    for cap in CAPABILITIES:
-        lev = rec["levers"].get(cap.key)
-        if lev is not None and lev["solved"]:
-            return cap.key
-    return None
-
-
 def _solving_plan(rec: dict, key: str) -> dict:
     """The plan of lever ``key`` on ``rec``, following ``inherited`` links to the lever that
     searched it."""
@@ -141,14 +131,14 @@ def _tier_env_solves(draw, grasp, study: dict, cfg: dict):
 def _check_candidate(rec: dict, study: dict, cfg: dict) -> dict:
     """The checks of one dexterous candidate: ``{"wide_seed", "entry"}`` when it is kept,
     ``{"wide_seed", "why"}`` when a check drops it."""
-    from experiments.reachable_set import diverse_grasps, plan_text
+    from experiments.reachable_set import diverse_grasps, least_capability, plan_text
     from wag_gym.envs.task_family import seeded_wide_task
     from wag_gym.grasp import admissible_grasps
 
     start = time.perf_counter()
     seed = rec["seed"]
     draw = seeded_wide_task(seed)
-    lever = _least(rec)
+    lever = least_capability(rec)
     plan = _solving_plan(rec, lever)
     spread = diverse_grasps(
         draw.grasp.theta, admissible_grasps(draw.task), study["grasps"], study["grasp_delta"]
@@ -189,7 +179,7 @@ def build(
     with the same settings resumes from it (only new candidates are checked).
     """
     from experiments.provenance import file_sha256, machine_info, utc_now
-    from experiments.reachable_set import plan_text
+    from experiments.reachable_set import least_capability, plan_text
     from wag_gym.envs.task_family import seeded_wide_task
 
     start = time.perf_counter()
@@ -201,7 +191,7 @@ def build(
     candidates = [
         r
         for r in records
-        if not r["levers"]["rolling_grasps"]["solved"] and _least(r) in _DEXTEROUS_LEVERS
+        if not r["levers"]["rolling_grasps"]["solved"] and least_capability(r) in _DEXTEROUS_LEVERS
     ][: cfg["max_candidates"]]
     checks_path = Path(checks)
     key = {"settings": {k: cfg[k] for k in CONFIG_KEYS if k != "max_candidates"}, "study": study}

@@ -63,6 +63,7 @@ __all__ = [
     "LeverResult",
     "CAPABILITIES",
     "diverse_grasps",
+    "least_capability",
     "evaluate_draw",
     "run",
     "main",
@@ -455,7 +456,8 @@ def _check_config(cfg: dict) -> dict:
     return out
 
 
-def _least(rec: dict) -> str | None:
+def least_capability(rec: dict) -> str | None:
+    """The first capability of :data:`CAPABILITIES` that solves a draw's record (None: none)."""
     for cap in CAPABILITIES:
         lev = rec["levers"].get(cap.key)
         if lev is not None and lev["solved"]:
@@ -515,7 +517,7 @@ def _summary(records: list[dict], cfg: dict, header: dict) -> dict:
                 "evaluations_mean": float(np.mean([lev["n_evaluations"] for lev in levs])),
             }
         )
-    least = collections.Counter(_least(r) or "unsolved" for r in records)
+    least = collections.Counter(least_capability(r) or "unsolved" for r in records)
     monotone = {
         "rolling_1 within rolling_grasps": all(
             r["levers"]["rolling_grasps"]["solved"] for r in records
@@ -623,7 +625,7 @@ def _plot(records: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     groups = collections.defaultdict(list)
     for r in records:
-        groups[_least(r)].append((r["x_goal"] * 100, r["phi_goal_deg"]))
+        groups[least_capability(r)].append((r["x_goal"] * 100, r["phi_goal_deg"]))
     for cap in CAPABILITIES:
         if cap.key in groups:
             xy = np.array(groups[cap.key])
@@ -677,7 +679,10 @@ def _write_csv(records: list[dict], path: Path) -> None:
                       f"{k}_wall_time", f"{k}_plan"]  # fmt: skip
         w.writerow(_CSV_FIELDS + extra)
         for r in records:
-            row = [r.get(f) for f in _CSV_FIELDS[:-2]] + [_least(r) or "unsolved", r["wall_time"]]
+            row = [r.get(f) for f in _CSV_FIELDS[:-2]] + [
+                least_capability(r) or "unsolved",
+                r["wall_time"],
+            ]
             for k in keys:
                 lev = r["levers"][k]
                 f = lev["failure"] or {}

@@ -701,13 +701,17 @@ class WholeArmGraspEnv(gym.Env):
             kwargs["null_motion"] = null_motion
         if self._may_stop(t_next):
             kwargs["on_event"] = "stop"
-        args = (self.task, mode, self.t, t_next, self.theta, self.theta_dot, self.solver_settings)
-        plan = solve_segment(*args, segment_index=len(self.segments), **kwargs)
-        if plan.stopped and plan.t[-1] >= t_next - 1e-9:
-            # a touch at the switching time itself leaves nothing to continue: the link joins
-            # (today's rule) and the next decision chooses the new contact set's mode anyway
-            kwargs["on_event"] = "join"
-            plan = solve_segment(*args, segment_index=len(self.segments), **kwargs)
+        plan = solve_segment(
+            self.task,
+            mode,
+            self.t,
+            t_next,
+            self.theta,
+            self.theta_dot,
+            self.solver_settings,
+            segment_index=len(self.segments),
+            **kwargs,
+        )
         info["planned_cost"] = plan.cost
         info["contact_events"] = tuple(
             f"t={e.time:.3f} link {e.link} touched: the segment stops, contacts {e.contacts_after}"

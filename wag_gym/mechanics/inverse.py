@@ -510,7 +510,8 @@ def solve_segment(
             damped minimum-norm solution, bit for bit; a no-op for modes without (or with a
             more than one-dimensional) null space.
         on_event: ``"join"`` (default): a touching link joins the mode (docs/modeling.md §4);
-            ``"stop"``: the touch ends the segment (see the module docstring).
+            ``"stop"``: the touch ends the segment (see the module docstring), except a touch
+            on the segment's last instant, which joins (nothing is left to continue).
         touch: Apply the inelastic touch (:func:`inelastic_touch`) for ``mode``'s rows at
             ``t_start`` before solving, as after a ``"stop"`` touch; its size is recorded in
             ``start_jumps``.
@@ -578,13 +579,20 @@ def solve_segment(
         null_motion * NULL_SPEED,
         on_event == "stop",
     )
-    if engine == "compiled":
-        out = segment_kernel(*args)
-    elif engine == "reference":
-        out = segment_reference(*args, solver=solver)
-    else:
+    if engine not in ("compiled", "reference"):
         raise ValueError(f"engine must be 'compiled' or 'reference', got {engine!r}")
-    result = _segment_result(out, mode, segment_index)
+
+    def run(stop: bool) -> PlanResult:
+        call_args = (*args[:-1], stop)
+        if engine == "compiled":
+            return _segment_result(segment_kernel(*call_args), mode, segment_index)
+        return _segment_result(segment_reference(*call_args, solver=solver), mode, segment_index)
+
+    result = run(on_event == "stop")
+    if result.stopped and result.t[-1] >= t_end - 1e-9:
+        # a touch on the segment's last instant leaves nothing to continue: the link joins
+        # (the join rule), and the caller's next decision chooses the new contact set's mode
+        result = run(False)
     result.start_jumps = [jump]
     result.null_motions = [null_motion]
     result.polynomials = [SegmentPolynomial(ta, tb, qa, qb, va, vb)]
