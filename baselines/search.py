@@ -145,6 +145,7 @@ def decision_search(
     max_evaluations: int | None = 200_000,
     first_found: bool = False,
     observer: Callable[[str, float, float, dict], None] | None = None,
+    on_state: Callable[[object], None] | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -160,6 +161,8 @@ def decision_search(
             (``t_end`` = ``t_start``, ``info`` with ``failure``, ``failure_code``,
             ``failure_time`` and ``failure_link`` = -1) and every failed step (``info`` the
             step's info, with the same keys).
+        on_state: Called as ``on_state(env)`` with the search's env at every decision state it
+            expands, before its children (for statistics; it must not change the env's state).
 
     Returns:
         The :class:`DecisionPlan`.
@@ -193,6 +196,8 @@ def decision_search(
         nonlocal stopped
         state = twin.snapshot()
         t0 = twin.t
+        if on_state is not None:
+            on_state(twin)
         times = [None] if twin.continuing else _grid_times(twin, grid)
         for mode in _admitted_modes(twin, stats, observer):
             for t_next in times:

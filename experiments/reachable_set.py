@@ -22,11 +22,15 @@ whether some plan of its kind reaches the goal:
 (v)   ``redundancy``: (iv) or the same search with ``redundancy=True`` as well (``null_levels``
       of the null-space parameter for RS and 3S modes);
 (vi)  ``switch_on_move``: (v) or the same search with ``switch_on_move=True`` as well;
-(vii) release and re-grasp: not yet implemented (registered without a function; the table
-      lists it so).
+(vii) ``regrasp``: (vi) or the same search with ``release=True`` as well (a link may leave the
+      object when the rest still holds it, and touch down again later: docs/modeling.md §4).
+      Its record also counts, over the decision states the search visits with three or more
+      contacts, the verdict on each release that passes the counting conditions (22)-(23)
+      (``release_census``: why releases fail, the evidence of this lever's limit).
 
-Each of (iv)-(vi) adds one decision to the previous lever, so it solves what the previous one
+Each of (iv)-(vii) adds one decision to the previous lever, so it solves what the previous one
 solves (such a draw is not searched again: its plan reads ``as <lever>``) and searches the rest.
+A record written before a lever existed is completed with the missing levers only (same config).
 
 Every segment is judged as the environment judges it (the pre-check of (22)-(28) and eq. 32 at
 rest at its start, the inverse problem, the torque limit). The searches stop at the first plan
@@ -113,6 +117,7 @@ class LeverResult:
     wall_time: float
     plan: dict | None = None
     complete: bool = True
+    census: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -252,7 +257,37 @@ _DECISION_LEVERS = {
     "event_decisions": {"event_rule": "decide"},
     "redundancy": {"event_rule": "decide", "redundancy": True},
     "switch_on_move": {"event_rule": "decide", "redundancy": True, "switch_on_move": True},
-}
+    "regrasp": {
+        "event_rule": "decide", "redundancy": True, "switch_on_move": True, "release": True,
+    },
+}  # fmt: skip
+
+
+class _ReleaseCensus:
+    """Counts the verdicts on releases at the decision states a search visits (``on_state``):
+    for each state with three or more contacts, each release mode that passes (22)-(23) is
+    checked with ``mode_refusal``; ``counts`` maps a verdict (a FailureCode name, or
+    ``ADMITTED``) to its number."""
+
+    def __init__(self) -> None:
+        self.counts: collections.Counter = collections.Counter()
+        self.states = 0
+
+    def __call__(self, env) -> None:
+        from wag_gym.mechanics.instant import counting_condition
+        from wag_gym.modes import N_MODES, N_RELEASE_MODES, decode_mode, is_canonical
+
+        if len(env.contacts) < 3:
+            return
+        self.states += 1
+        for i in range(N_MODES, N_RELEASE_MODES):
+            if not is_canonical(i, env.contacts):
+                continue
+            mode = decode_mode(i, env.contacts)
+            if counting_condition(mode.codes) != 0:
+                continue
+            _, code = env.mode_refusal(mode)
+            self.counts["ADMITTED" if code == 0 else code.name] += 1
 
 
 def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
@@ -279,6 +314,7 @@ def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
             **_DECISION_LEVERS[key],
         )
         out = []
+        census = _ReleaseCensus() if env.release else None
         for g, cand in enumerate(ctx["grasps"][: cfg["modes_grasps"]]):
             env.reset(options={"task": task, "grasp": cand})
             observer = _BestAttempt(cfg["torque_limit"], task.t_goal)
@@ -289,6 +325,7 @@ def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
                 max_evaluations=cfg["decision_max_evaluations"],
                 first_found=True,
                 observer=observer.from_info,
+                on_state=census,
             )
             out.append((res, observer.best, g))
             if res.found:
@@ -297,6 +334,8 @@ def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
         if lever.plan is not None:
             res = out[-1][0]
             lever.plan.update(null_motions=res.null_motions, touches=res.touches)
+        if census is not None:
+            lever.census = {"states": census.states, **dict(census.counts)}
         return lever
 
     return run
@@ -326,7 +365,7 @@ CAPABILITIES: tuple[Capability, ...] = (
     ),  # fmt: skip
     Capability("redundancy", "(v) + redundancy", _decisions("redundancy")),
     Capability("switch_on_move", "(vi) + switching on the move", _decisions("switch_on_move")),
-    Capability("regrasp", "(vii) + release and re-grasp", None),
+    Capability("regrasp", "(vii) + release and re-grasp", _decisions("regrasp")),
 )
 
 
@@ -380,8 +419,11 @@ def _task_fields(draw) -> dict:
     }
 
 
-def evaluate_draw(seed: int, cfg: dict) -> dict:
-    """Draw task ``seed`` of the wide family and run every implemented capability on it."""
+def evaluate_draw(seed: int, cfg: dict, previous: dict | None = None) -> dict:
+    """Draw task ``seed`` of the wide family and run every implemented capability on it.
+
+    ``previous``: a record of the same draw and config written before some capability existed;
+    its levers are kept and only the missing ones run (its wall time is added)."""
     from wag_gym.envs.task_family import seeded_wide_task
     from wag_gym.grasp import admissible_grasps
 
@@ -403,8 +445,13 @@ def evaluate_draw(seed: int, cfg: dict) -> dict:
         "levers": {},
     }
     ctx["results"] = {}
+    kept = previous["levers"] if previous is not None else {}
     for cap in CAPABILITIES:
         if cap.run is None:
+            continue
+        if cap.key in kept:
+            rec["levers"][cap.key] = kept[cap.key]
+            ctx["results"][cap.key] = LeverResult(**kept[cap.key])
             continue
         r = cap.run(ctx, cfg)
         ctx["results"][cap.key] = r
@@ -416,8 +463,17 @@ def evaluate_draw(seed: int, cfg: dict) -> dict:
             "plan": r.plan,
             "complete": r.complete,
         }
-    rec["wall_time"] = time.perf_counter() - start
+        if r.census is not None:
+            rec["levers"][cap.key]["census"] = r.census
+    rec["wall_time"] = time.perf_counter() - start + (
+        previous["wall_time"] if previous is not None else 0.0
+    )
     return rec
+
+
+def _complete(rec: dict) -> bool:
+    """Whether a record has every implemented capability."""
+    return all(c.key in rec["levers"] for c in CAPABILITIES if c.run is not None)
 
 
 def _check_config(cfg: dict) -> dict:
@@ -527,6 +583,9 @@ def _summary(records: list[dict], cfg: dict, header: dict) -> dict:
             r["levers"]["modes"]["solved"] for r in records if r["levers"]["rolling_1"]["solved"]
         ),
     }  # fmt: skip
+    census: collections.Counter = collections.Counter()
+    for r in records:
+        census.update(r["levers"].get("regrasp", {}).get("census") or {})
     discarded = collections.Counter()
     for r in records:
         for d in r["discarded"]:
@@ -538,6 +597,7 @@ def _summary(records: list[dict], cfg: dict, header: dict) -> dict:
         "least_capability": dict(least),
         "monotone": monotone,
         "failure_histograms": _histograms(records),
+        "release_census": dict(census),
         "discarded_draws": {"total": sum(r["n_discarded"] for r in records), **discarded},
         "draw_wall_time_mean": float(np.mean([r["wall_time"] for r in records])) if n else None,
     }
@@ -598,6 +658,23 @@ def _table(s: dict) -> str:
             pm = "" if r["progress_median"] is None else f"{r['progress_median']:.3f}"
             lines.append(f"| {r['failure']} | {r['count']} | {tm} | {pm} |")
         lines.append("")
+    census = dict(s.get("release_census") or {})
+    if census:
+        states = census.pop("states", 0)
+        lines += [
+            "## Releases the (vii) search met",
+            "",
+            f"Over {states} decision states with three or more contacts that the (vii) searches "
+            "visited on the draws (vi) leaves unsolved, every release that passes the counting "
+            "conditions (22)-(23), by verdict (`mode_refusal`: (22)-(28) and eq. 32 of the "
+            "remaining contacts; ADMITTED releases were stepped, and a released link that "
+            "touches again at once fails there with RELEASE_REFUSED):",
+            "",
+            "| verdict | releases |",
+            "|---|---|",
+            *(f"| {k} | {v} |" for k, v in sorted(census.items(), key=lambda kv: -kv[1])),
+            "",
+        ]
     d = s["discarded_draws"]
     lines += [
         f"Draws discarded before the kept ones (no admissible initial grasp): {d['total']}.",
@@ -730,16 +807,18 @@ def run(
             except json.JSONDecodeError:
                 continue  # a record cut by an interrupted run
             if rec.get("key") == key and rec["seed"] in seeds:
-                done[rec["seed"]] = rec
-    resumed = len(done)
+                done[rec["seed"]] = rec  # the last record of a seed wins (a completed one)
     with jl.open("w") as fh:
         for rec in done.values():
             fh.write(json.dumps(rec) + "\n")
-    todo = [s for s in seeds if s not in done]
+    todo = [s for s in seeds if s not in done or not _complete(done[s])]
+    resumed = len(seeds) - len(todo)
+    completed = sum(s in done for s in todo)  # records with levers missing: only those run
+    prior_wall = sum(rec["wall_time"] for rec in done.values())
     with tqdm(total=len(seeds), initial=resumed, desc="reachable set", unit="draw",
               file=sys.stderr, disable=not progress) as bar:  # fmt: skip
         for seed in todo:
-            rec = evaluate_draw(seed, settings)
+            rec = evaluate_draw(seed, settings, done.get(seed))
             rec["key"] = key
             done[seed] = rec
             with jl.open("a") as fh:
@@ -756,12 +835,13 @@ def run(
         "seed0": settings["seed0"],
         "machine": machine_info(),
         "finished": utc_now(),
-        "wall_time": wall
-        + sum(r["wall_time"] for r in records if r["seed"] in set(seeds) - set(todo)),
+        "wall_time": wall + prior_wall,
         "resumed": resumed,
         "resumed_note": (
-            f"; {resumed} draws resumed from records.jsonl, their wall time included"
-            if resumed
+            f"; {resumed} draws resumed from records.jsonl"
+            + (f" and {completed} completed with their missing levers" if completed else "")
+            + ", their earlier wall time included"
+            if resumed or completed
             else ""
         ),
     }

@@ -96,7 +96,7 @@ def test_capability_registry_lists_every_lever_in_order():
         "rolling_1", "rolling_grasps", "modes", "modes_grasps",
         "event_decisions", "redundancy", "switch_on_move", "regrasp",
     ]  # fmt: skip
-    assert [c.key for c in rs.CAPABILITIES if c.run is None] == ["regrasp"]
+    assert all(c.run is not None for c in rs.CAPABILITIES)
 
 
 @pytest.fixture(scope="module")
@@ -122,18 +122,18 @@ def test_quick_cli_writes_its_files_and_is_monotone(quick_run):
         if r["modes_solved"] == "1":
             assert r["modes_grasps_solved"] == "1"  # the derived grasp is the first tried
         levers = ["rolling_1", "rolling_grasps", "modes", "modes_grasps",
-                  "event_decisions", "redundancy", "switch_on_move"]  # fmt: skip
+                  "event_decisions", "redundancy", "switch_on_move", "regrasp"]  # fmt: skip
         for k in levers:
             if r[f"{k}_solved"] == "0":
                 assert r[f"{k}_failure"], (k, r)  # an unsolved lever names its failure
-        for prev, k in zip(levers[3:], levers[4:]):  # (iv)-(vi) each extend the previous lever
+        for prev, k in zip(levers[3:], levers[4:]):  # (iv)-(vii) each extend the previous lever
             if r[f"{prev}_solved"] == "1":
                 assert r[f"{k}_solved"] == "1" and r[f"{k}_evaluations"] == "0"
             else:  # searched on the env's decisions: it spent evaluations
                 assert int(r[f"{k}_evaluations"]) > 0
     assert n_solved_i >= 1  # the quick draws include a solved one, so the check is not vacuous
     table = (out / "table.md").read_text()
-    assert table.count("not yet implemented") == 1
+    assert "not yet implemented" not in table
     assert s["monotone"] == {
         "rolling_1 within rolling_grasps": True,
         "rolling_1 within modes": True,
@@ -149,6 +149,33 @@ def test_quick_cli_resumes_from_its_records(quick_run, tmp_path):
     assert s["resumed"] == 3
     a = (quick_run / "records.csv").read_text()
     assert (out / "records.csv").read_text() == a
+
+
+def test_a_record_without_a_lever_is_completed_with_that_lever_only(quick_run, tmp_path):
+    """A record written before (vii) existed: only (vii) runs, the earlier levers are kept and
+    the record ends exactly as a fresh run's (its wall time aside)."""
+    out = tmp_path / "partial"
+    out.mkdir()
+    full = [json.loads(line) for line in (quick_run / "records.jsonl").read_text().splitlines()]
+    partial = []
+    for rec in full:
+        rec = json.loads(json.dumps(rec))
+        del rec["levers"]["regrasp"]
+        rec["levers"]["switch_on_move"]["wall_time"] = -1.0  # kept, never recomputed
+        partial.append(rec)
+    (out / "records.jsonl").write_text("".join(json.dumps(r) + "\n" for r in partial))
+    assert rs.main(["--quick", "--out", str(out), "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["resumed"] == 0 and "3 completed with their missing levers" in s["resumed_note"]
+    last = {}
+    for line in (out / "records.jsonl").read_text().splitlines():
+        rec = json.loads(line)
+        last[rec["seed"]] = rec
+    for rec in full:
+        new = last[rec["seed"]]
+        assert new["levers"]["switch_on_move"]["wall_time"] == -1.0
+        for key in ("solved", "failure", "plan", "n_evaluations", "complete"):
+            assert new["levers"]["regrasp"][key] == rec["levers"]["regrasp"][key], key
 
 
 @pytest.mark.parametrize(

@@ -1,8 +1,9 @@
 """Every failure code the project emits, in one enum.
 
 The codes 22-28 are the paper's feasibility conditions (eq. 22-28); 101-110 are failures of the
-inverse problem (section 4.3) found by the mechanics core; 111-114 are the environment's own
-(torque limit, PyBullet execution, goal missed, a switch refused on the move).
+inverse problem (section 4.3) found by the mechanics core; 111-115 are the environment's own
+(torque limit, PyBullet execution, goal missed, a switch refused on the move, a released
+link that does not leave the object).
 ``info["failure_code"]`` of the environment, the ``code`` of
 :class:`~wag_gym.mechanics.inverse.Failure` and the verdicts of the compiled kernels are all
 members (or their integer values) of :class:`FailureCode`.
@@ -44,6 +45,7 @@ class FailureCode(IntEnum):
     PYBULLET_EXECUTION = 112
     GOAL_MISSED = 113
     SWITCH_REFUSED = 114
+    RELEASE_REFUSED = 115
 
     def describe(self) -> str:
         """The human-readable description of the code."""
@@ -73,6 +75,7 @@ _DESCRIPTIONS = {
     FailureCode.GOAL_MISSED: "goal pose missed beyond goal_tolerance",
     FailureCode.SWITCH_REFUSED: "switch refused: S->R while the contact slips (the slip must stop "
     "first)",
+    FailureCode.RELEASE_REFUSED: "release refused: the released link does not leave the object",
 }
 
 

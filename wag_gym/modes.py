@@ -28,6 +28,9 @@ __all__ = [
     "type_label",
     "modes_for_contacts",
     "N_MODES",
+    "N_RELEASE_MODES",
+    "released_link",
+    "action_index",
     "decode_mode",
     "mode_index",
     "is_canonical",
@@ -195,20 +198,62 @@ def modes_for_contacts(contacts) -> list[ContactMode]:
 N_MODES = 16
 
 
+#: Number of mode indices with releases (``release=True``): ``16 r + b`` releases link ``r - 1``
+#: (``r`` in 1..4; ``r = 0`` releases nothing) and applies the slide bits ``b`` to the others.
+N_RELEASE_MODES = 5 * N_MODES
+
+
+def released_link(index: int) -> int | None:
+    """The link that index ``index`` releases (``index >= 16``), else None.
+
+    >>> released_link(16 * 4 + 4), released_link(4)
+    (3, None)
+    """
+    r = int(index) // N_MODES
+    return None if r == 0 else r - 1
+
+
 def decode_mode(index: int, contacts: tuple[int, ...]) -> ContactMode:
     """The contact mode of action index ``index`` for the links in contact.
 
-    Bit ``k`` of ``index`` set means link ``k`` slides, clear means it rolls; links not in
-    contact are ``-`` whatever their bit. Several indices therefore name the same mode; the
-    *canonical* one has the bits of links not in contact clear (:func:`is_canonical`).
+    Bit ``k`` of ``index % 16`` set means link ``k`` slides, clear means it rolls; links not
+    in contact are ``-`` whatever their bit. Several indices therefore name the same mode; the
+    *canonical* one has the bits of links not in contact clear (:func:`is_canonical`). An index
+    ``16 r + b`` with ``r >= 1`` (:data:`N_RELEASE_MODES`, the env's ``release=True``) releases
+    link ``r - 1``: it is ``-`` in the mode (docs/modeling.md §4, release and re-grasp).
 
-    >>> str(decode_mode(8, (1, 3)))
-    '-R-S'
+    >>> str(decode_mode(8, (1, 3))), str(decode_mode(16 * 4 + 4, (1, 2, 3)))
+    ('-R-S', '-RS-')
     """
+    released = released_link(index)
     chars = ["-"] * 4
     for k in contacts:
-        chars[k] = "S" if (int(index) >> k) & 1 else "R"
+        if k != released:
+            chars[k] = "S" if (int(index) >> k) & 1 else "R"
     return ContactMode("".join(chars))
+
+
+def action_index(mode: ContactMode | str, contacts: tuple[int, ...]) -> int:
+    """The canonical action index of ``mode`` from the contact set ``contacts``.
+
+    ``mode`` names the links of ``contacts`` (index :func:`mode_index`), or all of them but one,
+    which it releases (index ``16 (k + 1) + mode_index(mode)``, :data:`N_RELEASE_MODES`).
+
+    >>> action_index("-R-S", (1, 3)), action_index("-RS-", (1, 2, 3))
+    (8, 68)
+
+    Raises:
+        ValueError: when ``mode`` names a link outside ``contacts`` or releases more than one.
+    """
+    mode = ContactMode.parse(mode)
+    have = set(mode.contacts)
+    left = set(contacts) - have
+    if have - set(contacts) or len(left) > 1:
+        raise ValueError(
+            f"mode {mode} is not reachable from the contacts {sorted(contacts)}: it must name "
+            "them all, or all but one (a release)"
+        )
+    return mode_index(mode) + (N_MODES * (left.pop() + 1) if left else 0)
 
 
 def mode_index(mode: ContactMode | str) -> int:
@@ -222,5 +267,11 @@ def mode_index(mode: ContactMode | str) -> int:
 
 
 def is_canonical(index: int, contacts: tuple[int, ...]) -> bool:
-    """Whether ``index`` has the bits of the links not in ``contacts`` clear."""
-    return all(not (int(index) >> k) & 1 for k in range(4) if k not in contacts)
+    """Whether ``index`` has the bits of the links not in ``contacts`` clear and, for a release
+    index, releases a link of ``contacts`` (whose bit is clear too) but not the last one."""
+    released = released_link(index)
+    if released is not None and (released not in contacts or len(contacts) < 2):
+        return False
+    return all(
+        not (int(index) >> k) & 1 for k in range(4) if k not in contacts or k == released
+    )

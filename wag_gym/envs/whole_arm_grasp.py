@@ -29,7 +29,15 @@ from wag_gym.mechanics.inverse import (
     solve_segment,
     switch_refusal,
 )
-from wag_gym.modes import N_MODES, ContactMode, decode_mode, is_canonical
+from wag_gym.modes import (
+    N_MODES,
+    N_RELEASE_MODES,
+    ContactMode,
+    action_index,
+    decode_mode,
+    is_canonical,
+    released_link,
+)
 from wag_gym.task import DEFAULT_TASK, TaskParams
 from wag_gym.trajectory import nominal_pose, switch_velocities
 
@@ -56,14 +64,17 @@ _NOT_RUNNING = {
 
 
 @functools.cache
-def _candidates(contacts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The canonical indices of the contacts present, those that pass (22)-(23), their codes.
+def _candidates(
+    contacts: tuple[int, ...], n_modes: int = N_MODES
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The canonical indices of the contacts present (among the first ``n_modes``: releases
+    with ``N_RELEASE_MODES``), those that pass (22)-(23), their codes.
 
     Returns:
         ``(canonical, counted, codes)``: index arrays and the mode codes of ``counted``, shape
         (len(counted), 4). Shared between calls: not to be modified.
     """
-    canonical = [i for i in range(N_MODES) if is_canonical(i, contacts)]
+    canonical = [i for i in range(n_modes) if is_canonical(i, contacts)]
     counted = [i for i in canonical if counting_condition(decode_mode(i, contacts).codes) == 0]
     codes = np.array([decode_mode(i, contacts).codes for i in counted], dtype=np.int64)
     return np.array(canonical), np.array(counted, dtype=np.int64), codes.reshape(-1, 4)
@@ -299,10 +310,15 @@ class WholeArmGraspEnv(gym.Env):
         event_rule: str = "join",
         redundancy: bool = False,
         switch_on_move: bool = False,
+        release: bool = False,
     ):
         if not isinstance(event_rule, str) or event_rule not in _EVENT_RULES:
             raise ValueError(f"event_rule must be 'join' or 'decide', got {event_rule!r}")
-        for name, flag in (("redundancy", redundancy), ("switch_on_move", switch_on_move)):
+        for name, flag in (
+            ("redundancy", redundancy),
+            ("switch_on_move", switch_on_move),
+            ("release", release),
+        ):
             if not isinstance(flag, (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
         if task_family not in _TASK_FAMILIES:
@@ -345,6 +361,7 @@ class WholeArmGraspEnv(gym.Env):
         self.event_rule = event_rule
         self.redundancy = bool(redundancy)
         self.switch_on_move = bool(switch_on_move)
+        self.release = bool(release)
         self.solver_settings = solver_settings or SolverSettings()
         self.execution_settings = execution_settings
         self.render_mode = render_mode
@@ -362,7 +379,7 @@ class WholeArmGraspEnv(gym.Env):
             )
         else:
             params = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
-        self.action_space = spaces.Tuple((spaces.Discrete(N_MODES), params))
+        self.action_space = spaces.Tuple((spaces.Discrete(self.n_modes), params))
         low, high = self._obs_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
 
@@ -469,10 +486,10 @@ class WholeArmGraspEnv(gym.Env):
         same verdict as :func:`~wag_gym.check_feasibility` mode by mode.
 
         Returns:
-            Boolean array of shape (16,).
+            Boolean array of shape (:attr:`n_modes`,).
         """
-        canon, counted, codes = _candidates(self.contacts)
-        mask = np.zeros(N_MODES, dtype=bool)
+        canon, counted, codes = _candidates(self.contacts, self.n_modes)
+        mask = np.zeros(self.n_modes, dtype=bool)
         if len(counted) and not self._moving:
             verdicts, _, _ = check_feasibility_batch(modes=codes, **self._check_args())
             mask[counted] = verdicts == 0
@@ -602,6 +619,12 @@ class WholeArmGraspEnv(gym.Env):
         return mode
 
     @property
+    def n_modes(self) -> int:
+        """Number of mode indices of the action: 16, or 80 with ``release=True`` (index
+        ``16 (k + 1) + b`` releases link ``k``: :func:`wag_gym.modes.decode_mode`)."""
+        return N_RELEASE_MODES if self.release else N_MODES
+
+    @property
     def failure_penalty(self) -> float:
         """Raw cost added on failure (default: the largest cost of any successful episode)."""
         if self._penalty_override is not None:
@@ -641,7 +664,7 @@ class WholeArmGraspEnv(gym.Env):
             ok = (
                 index.shape == ()
                 and np.issubdtype(index.dtype, np.integer)
-                and 0 <= int(index) < N_MODES
+                and 0 <= int(index) < self.n_modes
                 and params.shape[0] in sizes
                 and 0.0 <= params[0] <= 1.0
                 and (params.shape[0] == 1 or -1.0 <= params[1] <= 1.0)
@@ -656,7 +679,7 @@ class WholeArmGraspEnv(gym.Env):
             )
             raise ValueError(
                 f"invalid action {action!r}: expected an element of {self.action_space} (mode "
-                f"index in 0..{N_MODES - 1}, {what} of any float dtype)"
+                f"index in 0..{self.n_modes - 1}, {what} of any float dtype)"
             )
         return int(index), float(params[0]), float(params[1]) if len(params) == 2 else 0.0
 
@@ -719,6 +742,18 @@ class WholeArmGraspEnv(gym.Env):
             else f"t={e.time:.3f} link {e.link} joined {e.joined_as} -> {e.mode_after}"
             for e in plan.events
         )
+        released = released_link(action_index(mode, self.contacts))
+        retouch = [
+            e for e in plan.events if e.link == released and e.time <= self.t + 1.5 * self.task.dt
+        ]
+        if retouch:
+            info.update(failure_time=float(retouch[0].time), failure_link=released)
+            return (
+                plan,
+                f"link {released} released at t={self.t:.3f} does not leave the object: it "
+                f"touches again at once (normal velocity {retouch[0].normal_velocity:.3g} m/s)",
+                FailureCode.RELEASE_REFUSED,
+            )
         if not plan.feasible:
             f = plan.failure
             where = "" if f.link is None else f" (link {f.link})"
@@ -740,6 +775,16 @@ class WholeArmGraspEnv(gym.Env):
         current state (moving: after the mode's inelastic touch), then the switch rule. The
         verdict of :meth:`action_masks` and of :meth:`step`'s check, mode by mode."""
         mode = ContactMode.parse(mode)
+        try:
+            released = released_link(action_index(mode, self.contacts))
+        except ValueError as exc:
+            return f"mode {mode} at t={self.t:.3f}: {exc}", FailureCode.INCONSISTENT_MODE
+        if released is not None and not self.release:
+            return (
+                f"mode {mode} at t={self.t:.3f} releases link {released}: contacts never break "
+                "(release=False)",
+                FailureCode.INCONSISTENT_MODE,
+            )
         if not self._moving:
             report = check_feasibility(mode=mode, **self._check_args())
         else:
@@ -757,7 +802,7 @@ class WholeArmGraspEnv(gym.Env):
                 FailureCode(report.code),
             )
         if self._moving:
-            why = switch_refusal(self.mode, mode, self._end_slip)
+            why = switch_refusal(self.mode, mode, self._end_slip, release=self.release)
             if why is not None:
                 return (
                     f"switch {self.mode} -> {mode} refused at t={self.t:.3f}: {why}",

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wag_gym.modes import ContactMode, mode_index
+from wag_gym.modes import ContactMode, action_index, mode_index
 
 __all__ = ["Policy", "NativeAction", "native_action"]
 
@@ -68,7 +68,9 @@ def native_action(
     Args:
         env: The unwrapped environment (its current time is the segment's start).
         mode: The requested mode (canonical or the paper's alias); the action's mode index is
-            :func:`wag_gym.modes.mode_index` of it.
+            :func:`wag_gym.modes.mode_index` of it, or with ``env.release``
+            :func:`wag_gym.modes.action_index` from the env's contacts (a release index when
+            ``mode`` drops one of them).
         t_next: Desired next switching time [s]; ``>= t_goal`` means the final segment.
         null_motion: The redundancy parameter in [-1, 1] (used when ``env.redundancy``).
 
@@ -77,12 +79,14 @@ def native_action(
         float32))`` when ``env.redundancy``.
 
     Raises:
-        ValueError: if ``t_next`` is before ``env.t + env.min_segment``.
+        ValueError: if ``t_next`` is before ``env.t + env.min_segment``, or with
+            ``env.release`` if ``mode`` is not reachable from the env's contacts.
     """
+    index = action_index(mode, env.contacts) if getattr(env, "release", False) else mode_index(mode)
     u = env.fraction_for(min(float(t_next), env.task.t_goal))
     u32 = np.float32(u)
     if float(u32) > u:
         u32 = np.nextafter(u32, np.float32(0.0))
     if getattr(env, "redundancy", False):
-        return mode_index(mode), np.array([u32, null_motion], dtype=np.float32)
-    return mode_index(mode), np.array([u32], dtype=np.float32)
+        return index, np.array([u32, null_motion], dtype=np.float32)
+    return index, np.array([u32], dtype=np.float32)

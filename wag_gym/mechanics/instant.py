@@ -23,6 +23,7 @@ from wag_gym.mechanics.contact import (
     CF_GT,
     CF_JT,
     CF_SD,
+    CF_VN,
     CF_VT,
     N_FIELDS,
     contact_kinematics,
@@ -173,8 +174,12 @@ def null_sign(p, codes, q, theta, n):
     along the link increases, ``ds/dt`` of eq. 15's contact kinematics), ``-1`` when toward the
     joint. In RS modes this is the one sliding contact; in 3S the one on the finger whose joints
     the null space moves (the others' rates vanish up to rounding). Where every rate is below
-    1e-12 m/s per rad/s (or no link slides), the sign that makes the largest-magnitude
-    component of ``n`` (first such index) positive.
+    1e-12 m/s per rad/s (or no link slides) but the motion moves a free link (a released
+    finger's link, docs/modeling.md §4: the null space is its free joint), ``+1`` when the free
+    link that moves fastest along its normal separates from the object (relative normal
+    velocity ``CF_VN > 0``, eq. 15): positive opens the released link, negative closes it
+    toward a re-grasp. Else the sign that makes the largest-magnitude component of ``n``
+    (first such index) positive.
 
     Args:
         p: Packed task parameters.
@@ -193,6 +198,12 @@ def null_sign(p, codes, q, theta, n):
             contact_kinematics(p, q, np.zeros(3), theta, n, k, rec)
             if abs(rec[CF_SD]) > abs(rate):
                 rate = rec[CF_SD]
+    if abs(rate) <= 1e-12:
+        for k in range(4):
+            if codes[k] == NONE:
+                contact_kinematics(p, q, np.zeros(3), theta, n, k, rec)
+                if abs(rec[CF_VN]) > abs(rate):
+                    rate = rec[CF_VN]
     if abs(rate) <= 1e-12:
         big = 0
         for j in range(4):

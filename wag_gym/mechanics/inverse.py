@@ -404,6 +404,7 @@ def switch_refusal(
     mode_to: ContactMode | str,
     slip_velocities,
     tol: float = 1e-6,
+    release: bool = False,
 ) -> str | None:
     """Why a switch from ``mode_from`` to ``mode_to`` is refused now, or None if allowed.
 
@@ -413,8 +414,9 @@ def switch_refusal(
     still slips: rolling imposes ``v_T = 0`` (eq. 18), which a finite slip velocity violates,
     and stopping it would take an impulsive tangential force. So S->R is refused while
     ``|v_T| > tol``; at rest (eq. 30) ``v_T = 0`` and any mode may follow. A link in contact
-    in ``mode_from`` that is free in ``mode_to`` is a release, refused ("contacts never break");
-    links new in ``mode_to`` are touches, allowed (see :func:`inelastic_touch`).
+    in ``mode_from`` that is free in ``mode_to`` is a release, refused ("contacts never break")
+    unless ``release`` (the link lifts off; docs/modeling.md §4); links new in ``mode_to`` are
+    touches, allowed (see :func:`inelastic_touch`).
 
     Args:
         mode_from: The mode ending at the switch.
@@ -422,6 +424,7 @@ def switch_refusal(
         slip_velocities: Relative tangential velocity per link at the switch [m/s], shape (4,)
             (``PlanResult.slip_velocity[-1]``).
         tol: Slip speed [m/s] below which a contact counts as stuck.
+        release: Whether a link may leave the object.
 
     Returns:
         A description of the refusal, or None.
@@ -431,7 +434,7 @@ def switch_refusal(
     v = check_state("slip_velocities", slip_velocities, 4)
     ca, cb = a.codes, b.codes
     for k in range(4):
-        if ca[k] != NONE and cb[k] == NONE:
+        if ca[k] != NONE and cb[k] == NONE and not release:
             return f"link {k} would leave the object: contacts never break"
         if ca[k] == SLIDE and cb[k] == ROLL and abs(v[k]) > tol:
             return (
@@ -446,9 +449,10 @@ def can_switch(
     mode_to: ContactMode | str,
     slip_velocities,
     tol: float = 1e-6,
+    release: bool = False,
 ) -> bool:
     """Whether the switch is allowed now; see :func:`switch_refusal` for the rule."""
-    return switch_refusal(mode_from, mode_to, slip_velocities, tol) is None
+    return switch_refusal(mode_from, mode_to, slip_velocities, tol, release) is None
 
 
 def solve_segment(
