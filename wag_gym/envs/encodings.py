@@ -141,6 +141,15 @@ def decode_discrete(action, bins: int, null_levels: tuple[float, ...] | None = N
     return mode, j / (bins - 1), float(null_levels[level])
 
 
+def _check_modes(env: gym.Env) -> None:
+    """The encodings cover the 16 mode indices; a ``release=True`` env (80) is native-only."""
+    if getattr(env.unwrapped, "release", False):
+        raise ValueError(
+            "the action encodings cover the 16 mode indices without releases; an env with "
+            "release=True (Discrete(80) modes) takes native actions only"
+        )
+
+
 class BoxActions(gym.ActionWrapper):
     """``Box(-1, 1, (17,))``: argmax of 16 mode scores, then the switching fraction.
 
@@ -150,6 +159,7 @@ class BoxActions(gym.ActionWrapper):
     """
 
     def __init__(self, env: gym.Env, masked_decoding: bool = True):
+        _check_modes(env)
         super().__init__(env)
         self.masked_decoding = bool(masked_decoding)
         self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
@@ -176,6 +186,7 @@ class DiscreteActions(gym.ActionWrapper):
         if isinstance(bins, bool) or not isinstance(bins, int) or bins < 2:
             raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
         levels = check_null_levels(null_levels)
+        _check_modes(env)
         self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
         if levels != (0.0,) and not self.redundancy:
             raise ValueError(f"null_levels={null_levels!r} needs an env with redundancy=True")
@@ -200,6 +211,7 @@ class ParameterizedActions(gym.ActionWrapper):
     """``Tuple(Discrete(16), Tuple(Box(0, 1, (1,)) x 16))``: a mode and a fraction per mode."""
 
     def __init__(self, env: gym.Env):
+        _check_modes(env)
         super().__init__(env)
         self.redundancy = bool(getattr(env.unwrapped, "redundancy", False))
         box = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)

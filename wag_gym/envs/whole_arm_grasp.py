@@ -176,6 +176,13 @@ class WholeArmGraspEnv(gym.Env):
     solution bit for bit, and the parameter is a no-op for modes with four rows (RR, 2SR, 4S).
     A fraction alone (shape (1,)) means ``null_motion = 0``.
 
+    With ``release=True`` the mode index is ``Discrete(80)``: ``16 (k + 1) + b`` releases link
+    ``k`` of the contacts present (it leaves the object; ``b`` applies to the others) and
+    ``0..15`` are as above (:func:`wag_gym.modes.decode_mode`, :func:`~wag_gym.modes.action_index`).
+    A release is checked like any mode, on the remaining contacts; a released link that does not
+    leave the object fails with ``FailureCode.RELEASE_REFUSED``; one that comes back touches
+    down as a contact event (the re-grasp; docs/modeling.md §4).
+
     :meth:`action_masks` gives the mode indices that satisfy (22)-(28) at the current state with
     the contacts present (canonical indices only) and, with ``mask_forces=True`` (default), whose
     contact-force problem (eq. 32) is feasible there. This goes beyond the paper's conditions on
@@ -252,7 +259,7 @@ class WholeArmGraspEnv(gym.Env):
     task_pool=None, min_segment=0.1, max_decisions=10, torque_limit=30.0, reward_scale=0.01,
     failure_penalty=None, goal_tolerance=(0.005, math.radians(1)), mask_forces=True,
     solver_settings=None, execution_settings=None, render_mode=None, render_size=(480, 360),
-    event_rule="join", redundancy=False, switch_on_move=False)``
+    event_rule="join", redundancy=False, switch_on_move=False, release=False)``
 
     * ``physics``: ``"pybullet"`` (default) or ``"model"`` (the inverse problem only, fast).
     * ``task``: a :class:`~wag_gym.task.TaskParams` (default the paper's).
@@ -276,7 +283,9 @@ class WholeArmGraspEnv(gym.Env):
       *Action Space*; the encodings follow: Box (18,), Discrete ``null_levels``, Param Box(2)).
     * ``switch_on_move``: ``False`` (default, rest-to-rest segments, eq. 30) or ``True`` (see
       *Switching on the move*).
-    * The defaults of the three reproduce every earlier version's results bit for bit.
+    * ``release``: ``False`` (default, contacts never break) or ``True`` (a decision may release
+      one link; see *Action Space*).
+    * The defaults of the four reproduce every earlier version's results bit for bit.
 
     ## Version History
     * v0: initial version; the encodings became ``gymnasium.ActionWrapper`` wrappers (same ids, same
@@ -285,7 +294,8 @@ class WholeArmGraspEnv(gym.Env):
       and ``info["null_motion"]``, ``FailureCode.SWITCH_REFUSED`` and the experimental
       ``WholeArmGraspDexterous*-v0`` ids; then ``info["failure_time"]``/``["failure_link"]``,
       :meth:`mode_refusal`, :meth:`snapshot`/:meth:`restore`, :meth:`planning_copy` and
-      :attr:`continuing` for searches over decisions.
+      :attr:`continuing` for searches over decisions; then ``release`` (release and re-grasp,
+      ``FailureCode.RELEASE_REFUSED``) and :attr:`n_modes`.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
