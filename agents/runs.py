@@ -24,7 +24,7 @@ __all__ = ["checkpoint_info", "source_run", "default_resume_out", "check_out"]
 def checkpoint_info(path: str | Path) -> tuple[str | None, int | None]:
     """The algorithm and step count of a Stable-Baselines3 zip, read from its ``data`` entry.
 
-    The policy class tells MaskablePPO, DQN and SAC apart; PPO and A2C share
+    The policy class tells HybridPPO, MaskablePPO, DQN and SAC apart; PPO and A2C share
     ``ActorCriticPolicy`` and differ by PPO's ``clip_range``. When the zip does not tell, the
     ``algo`` of the run's ``config.yaml`` (beside the zip, or above its ``checkpoints/``) does.
 
@@ -49,7 +49,9 @@ def checkpoint_info(path: str | Path) -> tuple[str | None, int | None]:
     policy = data.get("policy_class")
     module = str(policy.get("__module__", "")) if isinstance(policy, dict) else ""
     algo = None
-    if "maskable" in module:
+    if module.startswith("agents.hybrid"):
+        algo = "hybrid_ppo"
+    elif "maskable" in module:
         algo = "maskable_ppo"
     elif module.startswith("stable_baselines3.dqn"):
         algo = "dqn"

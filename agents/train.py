@@ -6,7 +6,10 @@
 
 Algorithms and the ids they fit: ``ppo``, ``a2c``, ``sac`` on a Box id
 (``WholeArmGraspBox-v0``, ``WholeArmGraspRandomBox-v0``); ``dqn``, ``maskable_ppo`` on a Discrete
-id (``WholeArmGraspDiscrete-v0``, ``WholeArmGraspRandomDiscrete-v0``).
+id (``WholeArmGraspDiscrete-v0``, ``WholeArmGraspRandomDiscrete-v0``); ``hybrid_ppo``
+(:mod:`agents.hybrid`) on a parameterized id (``WholeArmGraspParam-v0``,
+``WholeArmGraspDexterousParam-v0``) or a native one (``WholeArmGrasp-v0``, ...): the ``*_IDS``
+lists of :mod:`wag_gym.evaluation.sb3`.
 
 **Config.** Hyperparameters and run settings come from ``agents/configs/{algo}.yaml`` (or
 ``--config``): its ``default`` section, then the section of the env id, then every
@@ -113,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--algo",
         required=True,
         help=f"algorithm: {', '.join(ALGOS)} (ppo, a2c, sac on a Box id; dqn, maskable_ppo on "
-        "a Discrete id)",
+        "a Discrete id; hybrid_ppo on a parameterized or native id)",
     )
     parser.add_argument(
         "--env-id",

@@ -52,6 +52,7 @@ def load_policy(spec: str, policy_seed: int = 0):
             f"--policy {spec!r}: not a training run (a directory with model.zip and config.yaml) "
             f"nor a baseline kind {list(BASELINE_KINDS)}"
         )
+    import agents  # noqa: F401  (registers the agents' own algorithms: hybrid_ppo)
     from wag_gym.evaluation.sb3 import load_agent, read_run_config
 
     config = read_run_config(path)

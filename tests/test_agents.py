@@ -32,6 +32,7 @@ FAST = {
     "sac": ["learning_starts=64", "batch_size=32", "buffer_size=2000"],
     "dqn": ["learning_starts=64", "batch_size=32", "buffer_size=2000", "target_update_interval=64"],
     "maskable_ppo": ["n_steps=64", "batch_size=64", "n_epochs=2"],
+    "hybrid_ppo": ["n_steps=64", "batch_size=64", "n_epochs=2"],
 }
 ENV_OF = {
     "ppo": "WholeArmGraspBox-v0",
@@ -39,6 +40,7 @@ ENV_OF = {
     "sac": "WholeArmGraspBox-v0",
     "dqn": "WholeArmGraspDiscrete-v0",
     "maskable_ppo": "WholeArmGraspDiscrete-v0",
+    "hybrid_ppo": "WholeArmGraspParam-v0",
 }
 
 
@@ -215,7 +217,7 @@ def test_cli_exit_status_in_a_subprocess():
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
         "python -m agents.train: error: unknown algo 'nope'; choose one of "
-        "ppo, a2c, sac, dqn, maskable_ppo"
+        "ppo, a2c, sac, dqn, maskable_ppo, hybrid_ppo"
     ]
 
 

@@ -13,9 +13,10 @@ id                                      action space
 ``WholeArmGraspDexterous-v0``           native ``Tuple(Discrete(16), Box([0, -1], [1, 1]))``
 ``WholeArmGraspDexterousBox-v0``        ``Box(-1, 1, (18,))``
 ``WholeArmGraspDexterousDiscrete-v0``   ``Discrete(240)`` (mode x 5 bins x null levels -1/0/1)
+``WholeArmGraspDexterousParam-v0``      ``Tuple(Discrete(16), Tuple(Box([0, -1], [1, 1]) x 16))``
 ======================================  =====================================================
 
-The three ``Dexterous`` ids are the **dexterous tier**
+The four ``Dexterous`` ids are the **dexterous tier**
 (:func:`wag_gym.envs.task_family.dexterous_task`): wide-family tasks that no rolling-only plan
 solves from any grasp tried, plus at most a third of rolling-solvable ones for contrast, each
 from the grasp the tier names. They switch on the decisions that solve it
@@ -82,6 +83,7 @@ _IDS = {
         "discrete",
         {**_DEXTEROUS, "null_levels": (-1.0, 0.0, 1.0)},
     ),
+    "WholeArmGraspDexterousParam-v0": ("param", _DEXTEROUS),
 }
 ENV_IDS = tuple(_IDS)
 

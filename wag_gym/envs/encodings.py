@@ -27,6 +27,13 @@ parameterized one a ``Box([0, -1], [1, 1])`` per mode. The wrappers read ``redun
 The decoders are also plain functions (:func:`decode_box`, :func:`decode_discrete`), which a
 trained agent uses to act on the native env whatever id it was trained on. The ``make_*``
 factories are the registered ids' entry points.
+
+**The flat hybrid layout.** A hybrid-action agent (``agents.hybrid``'s HybridPPO) keeps its
+actions in a flat ``Box`` (:func:`hybrid_box`): ``[mode, y_1 .. y_d]``, the mode index as a
+number and the chosen mode's ``d`` parameters scaled to [-1, 1]. :func:`decode_hybrid` turns it
+into an element of the hybrid space it was made from (the native ``Tuple(Discrete(16), Box)`` or
+the parameterized one, which share the layout), so the harness decodes such an agent on the
+native env like the Box and Discrete ones.
 """
 
 from __future__ import annotations
@@ -48,6 +55,9 @@ __all__ = [
     "decode_discrete",
     "native_action_of",
     "check_null_levels",
+    "hybrid_box",
+    "hybrid_box_dims",
+    "decode_hybrid",
     "make_box_env",
     "make_discrete_env",
     "make_parameterized_env",
@@ -139,6 +149,119 @@ def decode_discrete(action, bins: int, null_levels: tuple[float, ...] | None = N
     if null_levels is None:
         return mode, j / (bins - 1)
     return mode, j / (bins - 1), float(null_levels[level])
+
+
+def _hybrid_parts(space: spaces.Space) -> tuple[int, spaces.Box, bool]:
+    """``(number of modes, parameter Box, one Box per mode?)`` of a hybrid action space.
+
+    Raises:
+        ValueError: for a space that is not ``Tuple(Discrete(n), Box)`` or ``Tuple(Discrete(n),
+            Tuple(Box x n))`` with equal one-dimensional finite Boxes and ``n >= 2``.
+    """
+    ok = (
+        isinstance(space, spaces.Tuple)
+        and len(space) == 2
+        and isinstance(space[0], spaces.Discrete)
+        and int(space[0].start) == 0
+        and int(space[0].n) >= 2
+    )
+    per_mode = ok and isinstance(space[1], spaces.Tuple)
+    boxes = tuple(space[1]) if per_mode else (space[1],) if ok else ()
+    box = boxes[0] if boxes else None
+    ok = (
+        ok
+        and (not per_mode or len(boxes) == int(space[0].n))
+        and isinstance(box, spaces.Box)
+        and len(box.shape) == 1
+        and box.shape[0] >= 1
+        and bool(np.all(np.isfinite(box.low)) and np.all(np.isfinite(box.high)))
+        and all(b is box or (isinstance(b, spaces.Box) and b == box) for b in boxes)
+    )
+    if not ok:
+        raise ValueError(
+            f"not a hybrid action space: {space} (expected Tuple(Discrete(n), Box(d,)) or "
+            "Tuple(Discrete(n), Tuple(Box(d,) x n)) with equal finite Boxes)"
+        )
+    return int(space[0].n), box, per_mode
+
+
+def hybrid_box(space: spaces.Space) -> spaces.Box:
+    """The flat layout of a hybrid action space: ``Box([0, -1 ..], [n - 1, 1 ..], (1 + d,))``.
+
+    Entry 0 is the mode index, entries ``1 .. d`` the chosen mode's parameters scaled to [-1, 1]
+    (a parameter's low bound is -1, its high bound 1).
+
+    Args:
+        space: ``Tuple(Discrete(n), Box(d,))`` (the native action) or ``Tuple(Discrete(n),
+            Tuple(Box(d,) x n))`` (the parameterized encoding).
+
+    Returns:
+        The flat ``Box``, float32.
+
+    Raises:
+        ValueError: for any other space (see :func:`decode_hybrid`).
+    """
+    n, box, _ = _hybrid_parts(space)
+    d = box.shape[0]
+    low = np.array([0.0] + [-1.0] * d, dtype=np.float32)
+    high = np.array([n - 1.0] + [1.0] * d, dtype=np.float32)
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+def hybrid_box_dims(box: spaces.Space) -> tuple[int, int]:
+    """``(number of modes n, parameters per mode d)`` of a :func:`hybrid_box`.
+
+    Raises:
+        ValueError: for a space that is not such a flat layout.
+    """
+    ok = isinstance(box, spaces.Box) and len(box.shape) == 1 and box.shape[0] >= 2
+    n, d = (int(box.high[0]) + 1, box.shape[0] - 1) if ok else (0, 0)
+    if ok and n >= 2:
+        unit = spaces.Box(-1.0, 1.0, shape=(d,), dtype=np.float32)
+        ok = box == hybrid_box(spaces.Tuple((spaces.Discrete(n), unit)))
+    if not (ok and n >= 2):
+        raise ValueError(
+            f"not a flat hybrid layout: {box} (expected Box([0, -1 ..], [n - 1, 1 ..]) of "
+            "wag_gym.envs.encodings.hybrid_box)"
+        )
+    return n, d
+
+
+def decode_hybrid(action, space: spaces.Space):
+    """The element of the hybrid ``space`` that a flat :func:`hybrid_box` action stands for.
+
+    The parameters are clipped to [-1, 1] and mapped linearly onto the Box's bounds; with one
+    Box per mode every mode gets the chosen mode's parameters (only the chosen one is read).
+
+    Args:
+        action: ``[mode, y_1 .. y_d]`` (the mode a whole number in ``[0, n)``).
+        space: The hybrid space (see :func:`hybrid_box`).
+
+    Returns:
+        ``(mode, params)`` for ``Tuple(Discrete(n), Box)``, ``(mode, (params,) * n)`` for the
+        parameterized space; ``params`` of the Box's dtype.
+
+    Raises:
+        ValueError: for an action that is not a finite array of shape ``(1 + d,)`` whose mode
+            rounds into ``[0, n)``, or a space that is not hybrid.
+    """
+    n, box, per_mode = _hybrid_parts(space)
+    d = box.shape[0]
+    try:
+        a = None if isinstance(action, str) else np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    ok = a is not None and a.shape == (1 + d,) and bool(np.all(np.isfinite(a)))
+    mode = int(np.rint(a[0])) if ok else -1
+    if not 0 <= mode < n:
+        raise ValueError(
+            f"invalid action {action!r}: expected a finite array of shape ({1 + d},): a mode "
+            f"index in [0, {n}), then {d} parameter(s) in [-1, 1]"
+        )
+    y = np.clip(a[1:], -1.0, 1.0)
+    params = np.clip(box.low + (y + 1.0) / 2.0 * (box.high - box.low), box.low, box.high)
+    params = params.astype(box.dtype)
+    return (mode, tuple(params.copy() for _ in range(n))) if per_mode else (mode, params)
 
 
 class BoxActions(gym.ActionWrapper):

@@ -1,6 +1,8 @@
 """Trained Stable-Baselines3 / sb3-contrib agents: the algorithms, the run format, the policy.
 
-* :data:`ALGOS` - the algorithms the project trains and the action encoding each fits;
+* :data:`ALGOS` - the algorithms the project trains and the action encoding each fits; an
+  algorithm defined on a floor above (the agents' own ``hybrid_ppo``) enters it with
+  :func:`register_algo` when its package is imported, so that this floor never imports it;
 * the **run format** of ``python -m agents.train``: a directory with ``model.zip`` (and
   ``vecnormalize.pkl``, ``replay_buffer.pkl`` when present), ``config.yaml`` (the exact resolved
   config: ``algo``, ``env_id``, ...), ``versions.json``; :func:`save_run` writes it,
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import inspect
 import json
 import pickle
 import platform
@@ -35,6 +38,9 @@ __all__ = [
     "AlgoSpec",
     "BOX_IDS",
     "DISCRETE_IDS",
+    "PARAM_IDS",
+    "HYBRID_IDS",
+    "register_algo",
     "get_algo",
     "canonical_id",
     "SB3Policy",
@@ -52,6 +58,15 @@ DISCRETE_IDS = (
     "WholeArmGraspDiscrete-v0",
     "WholeArmGraspRandomDiscrete-v0",
     "WholeArmGraspDexterousDiscrete-v0",
+)
+#: The parameterized encoding's ids (one Box of parameters per mode).
+PARAM_IDS = ("WholeArmGraspParam-v0", "WholeArmGraspDexterousParam-v0")
+#: The ids with a hybrid action space: the parameterized encoding and the native ``Tuple``.
+HYBRID_IDS = (
+    *PARAM_IDS,
+    "WholeArmGrasp-v0",
+    "WholeArmGraspRandom-v0",
+    "WholeArmGraspDexterous-v0",
 )
 
 
@@ -88,6 +103,26 @@ ALGOS: dict[str, AlgoSpec] = {
 }
 
 
+def register_algo(spec: AlgoSpec) -> AlgoSpec:
+    """Add an algorithm to :data:`ALGOS` (idempotent for the same spec).
+
+    The package that defines the algorithm registers it on import (``agents`` registers
+    ``hybrid_ppo``), so that the training CLI, :func:`load_agent` and the benchmark find it by
+    name while this floor imports nothing above it.
+
+    Returns:
+        ``spec``.
+
+    Raises:
+        ValueError: when another algorithm already has the name.
+    """
+    known = ALGOS.get(spec.name)
+    if known is not None and known != spec:
+        raise ValueError(f"algorithm {spec.name!r} is already registered as {known}")
+    ALGOS[spec.name] = spec
+    return spec
+
+
 def canonical_id(env_id: str) -> str:
     """The registered id without the ``wag_gym:`` module prefix."""
     return env_id.removeprefix("wag_gym:")
@@ -115,14 +150,17 @@ class SB3Policy:
     """A Stable-Baselines3 / sb3-contrib model as a harness policy on the native environment.
 
     The model acts in the action encoding it was trained in (read from ``model.action_space``):
-    ``Discrete(16 K)`` (K switching-time bins), ``Box(17,)`` or the native ``Tuple``; its action
-    is decoded into the native action with the encoding's own decoder
-    (:func:`~wag_gym.envs.encodings.decode_discrete`, :func:`~wag_gym.envs.encodings.decode_box`
-    with the native masks), so an agent trained on any id evaluates on any id: they share the
-    observation. A ``MaskablePPO`` model gets ``action_masks`` (the native masks repeated per bin
-    for the discrete encoding). Observations are normalised with the run's ``VecNormalize``
-    statistics when it was trained with them (``obs_normalizer``; by default the model's own
-    live ``VecNormalize`` during training).
+    ``Discrete(16 K)`` (K switching-time bins), ``Box(17,)``, the flat hybrid layout
+    ``Box(1 + d,)`` of a hybrid-action agent (:func:`~wag_gym.envs.encodings.hybrid_box`: mode,
+    then its ``d`` parameters) or the native ``Tuple``; its action is decoded into the native
+    action with the encoding's own decoder (:func:`~wag_gym.envs.encodings.decode_discrete`,
+    :func:`~wag_gym.envs.encodings.decode_box` with the native masks,
+    :func:`~wag_gym.envs.encodings.decode_hybrid` with the native action space), so an agent
+    trained on any id evaluates on any id: they share the observation. A model whose
+    ``predict`` takes ``action_masks`` (MaskablePPO, HybridPPO) gets them (the native masks
+    repeated per bin for the discrete encoding). Observations are normalised with the run's
+    ``VecNormalize`` statistics when it was trained with them (``obs_normalizer``; by default
+    the model's own live ``VecNormalize`` during training).
 
     A deterministic ``MaskablePPO`` with a discrete action space acts by its policy's own forward
     pass under ``torch.no_grad()``: the features, the actor's latent, the logits and the mode of
@@ -167,23 +205,29 @@ class SB3Policy:
         elif isinstance(space, spaces.Box) and space.shape in ((N_MODES + 1,), (N_MODES + 2,)):
             self.encoding, self.bins = "box", 0
             self.redundancy = space.shape == (N_MODES + 2,)
+        elif _is_hybrid_box(space):
+            self.encoding, self.bins = "hybrid", 0
+            self.redundancy = space.shape == (3,)
         elif isinstance(space, spaces.Tuple):
             self.encoding, self.bins = "native", 0
         else:
             raise ValueError(
                 f"cannot decode the action space {space} of {type(self.model).__name__}: "
-                f"expected Discrete(16 K), Box(17,) or the native Tuple of WholeArmGrasp-v0"
+                f"expected Discrete(16 K), Box(17,), the flat hybrid Box(2,) or Box(3,) or the "
+                f"native Tuple of WholeArmGrasp-v0"
             )
         from wag_gym.envs import encodings  # bound once: act() runs at every decision
 
         self._native = encodings.native_action_of
-        self._decode = {"discrete": encodings.decode_discrete, "box": encodings.decode_box}.get(
-            self.encoding
-        )
+        self._decode = {
+            "discrete": encodings.decode_discrete,
+            "box": encodings.decode_box,
+            "hybrid": encodings.decode_hybrid,
+        }.get(self.encoding)
         self.name = self.name or type(self.model).__name__
         if self.obs_normalizer is None and hasattr(self.model, "get_vec_normalize_env"):
             self.obs_normalizer = self.model.get_vec_normalize_env()
-        self.maskable = type(self.model).__name__ == "MaskablePPO"
+        self.maskable = "action_masks" in inspect.signature(self.model.predict).parameters
         self._forward = self.maskable and self.deterministic and self.encoding == "discrete"
         if self._forward:
             from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
@@ -237,6 +281,9 @@ class SB3Policy:
             return self._native(*self._decode(action, self.bins, self.null_levels))
         if self.encoding == "box":
             return self._native(*self._decode(action, native_masks, self.redundancy))
+        if self.encoding == "hybrid":
+            mode, params = self._decode(action, env.action_space)
+            return self._native(mode, *params)
         return action
 
     def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
@@ -257,6 +304,16 @@ class SB3Policy:
             logits = logits.view(-1, policy.action_dist.action_dim)
             dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
             return torch.argmax(dist.probs, dim=1).numpy().reshape(())
+
+
+def _is_hybrid_box(space) -> bool:
+    """Whether ``space`` is the flat hybrid layout over the 16 modes with 1 or 2 parameters."""
+    from wag_gym.envs.encodings import hybrid_box_dims
+
+    try:
+        return hybrid_box_dims(space) in ((N_MODES, 1), (N_MODES, 2))
+    except ValueError:
+        return False
 
 
 # ---------------------------------------------------------------------------- the run format
@@ -333,7 +390,10 @@ def read_run_config(run: str | Path) -> dict:
     if missing:
         raise UsageError(f"{str(cfg_path)!r} lacks {', '.join(missing)}: not a training run config")
     if config["algo"] not in ALGOS:
-        raise UsageError(f"{str(cfg_path)!r}: unknown algo {config['algo']!r}")
+        raise UsageError(
+            f"{str(cfg_path)!r}: unknown algo {config['algo']!r}; known: {', '.join(ALGOS)} "
+            "(the agents package's own algorithms, e.g. hybrid_ppo, register on 'import agents')"
+        )
     return config
 
 
