@@ -9,9 +9,9 @@ parameter shared by all modes) for the same step budget, seeds and hyperparamete
 available choices: the fraction on which it takes the best choice with its parameter within
 0.05 of the optimum, the fraction with the right choice, and the mean regret (optimal reward
 minus reward; the best reward is 1). The headline row uses :data:`TOY_HYPER`; the other rows
-change one setting for both agents at once, to show the gap is not one setting's. Prints the
-tables and writes ``{out}/table.md`` and ``{out}/runs.csv`` (one row per run). Single-threaded;
-about 2 minutes on one core.
+change one setting for both agents at once, to show how much of the gap is that setting's.
+Prints the tables and writes ``{out}/table.md`` and ``{out}/runs.csv`` (one row per run).
+Single-threaded; about 2 minutes on one core (133 s measured).
 """
 
 from __future__ import annotations
