@@ -8,6 +8,8 @@
   solves, and what stops the rest (``results/reachable_set``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
+* :mod:`experiments.hybrid_toy` - HybridPPO against the argmax Box encoding on the hybrid toy
+  (``results/hybrid_toy``);
 * :mod:`experiments.figures` - the figures (transition graph, snapshots, forces);
 * :mod:`experiments.speed` - the speed benchmarks (inverse problem, environment, planner);
 * :mod:`experiments.stress` - memory and robustness under many resets and steps.
