@@ -71,10 +71,11 @@ def random_valid_action(env: gym.Env, rng: np.random.Generator):
         action[choice] = 1.0
         action[-1] = 2.0 * u - 1.0
         return action
-    if isinstance(space, spaces.Tuple) and isinstance(space[1], spaces.Box):  # native
-        return choice, np.array([u], dtype=np.float32)
-    if isinstance(space, spaces.Tuple) and isinstance(space[1], spaces.Tuple):  # parameterized
-        return choice, tuple(np.array([u], dtype=np.float32) for _ in space[1])
+    if isinstance(space, spaces.Tuple) and isinstance(space[1], (spaces.Box, spaces.Tuple)):
+        per_mode = isinstance(space[1], spaces.Tuple)  # parameterized, else native
+        params = np.zeros((space[1][0] if per_mode else space[1]).shape, dtype=np.float32)
+        params[0] = u  # the switching fraction; null_motion (redundancy=True) 0
+        return choice, tuple(params.copy() for _ in space[1]) if per_mode else params
     raise TypeError(f"no valid-action rule for the action space {space}")
 
 
