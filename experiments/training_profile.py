@@ -136,8 +136,8 @@ def load_profile_config(path: str | Path = PROFILE_CONFIG, quick: bool = False) 
     if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
         raise UsageError(f"{where}: seeds must be integers >= 0, got {seeds!r}")
     fixed, randomized = list(cfg.get("fixed") or []), list(cfg.get("randomized") or [])
-    if not fixed:
-        raise UsageError(f"{where} lists no fixed-task runs")
+    if not fixed and not randomized:
+        raise UsageError(f"{where} lists no runs")
     for e in fixed:
         if set(e) != {"algo", "env_id", "timesteps"}:
             raise UsageError(f"a fixed entry needs exactly algo, env_id, timesteps; got {e!r}")
