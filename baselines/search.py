@@ -129,6 +129,14 @@ def _admitted_modes(env, stats: dict, observer=None) -> list[ContactMode]:
     return []
 
 
+def _fraction_action(env, mode: ContactMode, frac: float, level: float) -> NativeAction:
+    """The native action of ``mode`` at switching fraction ``frac`` (float32, as an encoding
+    gives it)."""
+    index, params = native_action(env, mode, env.task.t_goal, level)
+    params[0] = np.float32(frac)
+    return index, params
+
+
 def _grid_times(env, grid: float) -> list[float]:
     """The next switching times on the grid, longest first (``t_goal`` first)."""
     T = env.task.t_goal
@@ -146,6 +154,7 @@ def decision_search(
     first_found: bool = False,
     observer: Callable[[str, float, float, dict], None] | None = None,
     on_state: Callable[[object], None] | None = None,
+    fractions: Sequence[float] | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -153,6 +162,10 @@ def decision_search(
         env: The native environment, reset (any physics: the search runs on its
             :meth:`~wag_gym.envs.WholeArmGraspEnv.planning_copy`, from its current state).
         grid: Switching times on ``k grid`` [s]; must divide ``t_goal``.
+        fractions: Instead of the grid, these switching fractions of the action (``u`` in
+            [0, 1] of the time left, largest first as given): the switching times an encoding
+            with time bins can reach (``DiscreteActions``: ``j / (K - 1)``), so that the search
+            is the optimum over that encoding's actions.
         null_levels: Levels of ``null_motion`` in [-1, 1] tried for redundant modes (used when
             ``env.redundancy``).
         max_evaluations: Budget of solved segments (None: unbounded).
@@ -179,6 +192,10 @@ def decision_search(
     if abs(T / grid - round(T / grid)) > 1e-9:
         raise ValueError(f"grid={grid} must divide t_goal={T} into whole slots")
     levels = _check_levels(null_levels)
+    if fractions is not None:
+        fractions = [float(u) for u in fractions]
+        if not fractions or any(not (math.isfinite(u) and 0.0 <= u <= 1.0) for u in fractions):
+            raise ValueError(f"fractions must be numbers in [0, 1], got {fractions!r}")
     if max_evaluations is not None and (
         isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
     ):
@@ -198,7 +215,12 @@ def decision_search(
         t0 = twin.t
         if on_state is not None:
             on_state(twin)
-        times = [None] if twin.continuing else _grid_times(twin, grid)
+        if twin.continuing:
+            times = [None]
+        elif fractions is not None:
+            times = list(dict.fromkeys(fractions))
+        else:
+            times = _grid_times(twin, grid)
         for mode in _admitted_modes(twin, stats, observer):
             for t_next in times:
                 for level in levels if redundant(mode) else [0.0]:
@@ -206,11 +228,17 @@ def decision_search(
                         stopped = True
                         return
                     stats["evals"] += 1
-                    action = native_action(twin, mode, T if t_next is None else t_next, level)
+                    if fractions is not None and t_next is not None:  # t_next is a fraction
+                        action = _fraction_action(twin, mode, t_next, level)
+                    else:
+                        action = native_action(twin, mode, T if t_next is None else t_next, level)
                     _, _, terminated, _, info = twin.step(action)
                     if info["failure_code"]:
                         if observer is not None:
-                            observer(str(mode), t0, twin.t if t_next is None else t_next, info)
+                            t_end = twin.t if t_next is None else t_next
+                            if fractions is not None and t_next is not None:
+                                t_end = info["switch_time"]
+                            observer(str(mode), t0, t_end, info)
                     elif twin.episode_cost < best["cost"]:
                         step = [*path, (action, str(mode), t0, level, twin.continuing)]
                         if terminated:

@@ -1,0 +1,245 @@
+"""What limits the agents on the dexterous tier: the action encoding, the fit, or the tasks.
+
+    python -m experiments.agent_limits [--config experiments/configs/agent_limits.yaml]
+        [--out results/agent_limits] [--quick]
+
+The benchmark's agents succeed on fewer held-out tier tasks than the planner. Three measures,
+on both splits of the tier and in the model physics (the question is what a policy can learn,
+not how PyBullet executes it), tell the candidate causes apart:
+
+1. **The encoding's bound.** :func:`baselines.search.decision_search` restricted to the
+   actions of the agent's encoding (``fractions``: its ``K`` switching-time bins; its null
+   levels): a task it solves has a plan the agent could emit. If the bound is high, the action
+   encoding is not what stops the agent.
+2. **The fit.** The zero-decision plan ``fixed-4`` and the shipped agent on the *train* split:
+   an agent that fails training tasks the bound solves has not learned them (exploration,
+   optimisation), whatever it would do on new tasks.
+3. **Imitation.** A fresh MaskablePPO of the agent's config (same network) fitted by
+   behaviour cloning (:func:`agents.imitation.behaviour_clone`) to the bound's plans on the
+   train split, per seed: it fits the training tasks by construction; its held-out success is
+   what these demonstrations teach about new tasks (generalisation from the tier's train
+   split).
+
+Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from experiments import CONFIG_DIR
+
+__all__ = ["run", "main"]
+
+DEFAULT_CONFIG = CONFIG_DIR / "agent_limits.yaml"
+CONFIG_KEYS = (
+    "env_id",
+    "max_evaluations",
+    "tasks_per_split",
+    "bc_seeds",
+    "bc_epochs",
+    "bc_learning_rate",
+)
+SPLITS = ("train", "held_out")
+
+
+def _index(action, bins: int, levels: tuple[float, ...]) -> int:
+    """The Discrete encoding's index ``(m K + j) L + l`` of a native action on its grid."""
+    mode, params = action
+    u = float(params[0])
+    level = float(params[1]) if len(params) > 1 else 0.0
+    j = int(round(u * (bins - 1)))
+    if abs(j / (bins - 1) - u) > 1e-6 or level not in levels:
+        raise ValueError(
+            f"action {action!r} is not on the encoding's bins {bins} / levels {levels}"
+        )
+    return (int(mode) * bins + j) * len(levels) + levels.index(level)
+
+
+def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
+    """The bound per task and, for ``train``, the demonstrations ``(obs, action, mask)``."""
+    from baselines.search import decision_search
+
+    bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
+    fractions = [j / (bins - 1) for j in range(bins - 1, -1, -1)]  # longest segment first
+    native = env.unwrapped
+    rows, demos = {}, []
+    for seed in tasks:
+        obs, _ = env.reset(options={"task_seed": seed})
+        plan = decision_search(
+            native, null_levels=levels, max_evaluations=cfg["max_evaluations"], fractions=fractions
+        )
+        rows[seed] = {
+            "found": plan.found,
+            "cost": plan.cost if plan.found else None,
+            "modes": " ".join(plan.modes),
+            "n_evaluations": plan.n_evaluations,
+            "wall_time": plan.wall_time,
+        }
+        if not plan.found:
+            continue
+        for action in plan.actions:  # replay through the encoding, recording what it saw
+            a = _index(action, bins, levels)
+            demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy()))
+            obs, _, _, _, info = env.step(a)
+        if not info["is_success"]:
+            raise RuntimeError(f"task {seed}: the bound's plan does not replay ({info['failure']})")
+    return rows, demos
+
+
+def _evaluate(policy, tasks: list[int]) -> dict:
+    from wag_gym.evaluation.harness import evaluate
+
+    records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics="model")
+    return {
+        "success": int(sum(r.success for r in records)),
+        "n": len(records),
+        "sequences": len({" ".join(r.modes) for r in records}),
+        "sliding_or_whole_arm": int(
+            sum(
+                r.success and any("S" in m or m[0] != "-" or m[2] != "-" for m in r.end_modes)
+                for r in records
+            )
+        ),  # fmt: skip
+    }
+
+
+def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
+    """Run the three measures and write ``table.md`` and ``summary.json`` into ``out``."""
+    import gymnasium as gym
+    from sb3_contrib import MaskablePPO
+
+    import wag_gym  # noqa: F401 (registers the ids)
+    from agents import PRETRAINED_DIR
+    from agents.config import resolve_config
+    from agents.imitation import behaviour_clone
+    from baselines.policies import make_policy
+    from experiments.provenance import file_sha256, machine_info, utc_now
+    from wag_gym.envs.task_family import dexterous_split
+    from wag_gym.evaluation.config import load_config
+    from wag_gym.evaluation.sb3 import SB3Policy, load_agent
+
+    start = time.perf_counter()
+    cfg = load_config(config, CONFIG_KEYS, quick)
+    env = gym.make(cfg["env_id"], physics="model")
+    n = cfg.get("tasks_per_split")
+    tasks = {s: list(dexterous_split(s))[:n] for s in SPLITS}
+    bound, demos = {}, []
+    t0 = time.perf_counter()
+    for split in SPLITS:
+        bound[split], d = _bound(env, tasks[split], cfg)
+        if split == "train":
+            demos = d
+    bound_time = time.perf_counter() - t0
+    rows = {
+        "bound": {s: {"success": sum(r["found"] for r in bound[s].values()), "n": len(bound[s])}
+                  for s in SPLITS},
+        "fixed-4": {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS},
+    }  # fmt: skip
+    shipped = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
+    rows["shipped agent"] = {s: _evaluate(shipped, tasks[s]) for s in SPLITS}
+    obs, act, msk = (np.array([d[i] for d in demos]) for i in range(3))
+    net = resolve_config("maskable_ppo", cfg["env_id"]).get("policy_kwargs", {})
+    levels = env.get_wrapper_attr("null_levels")
+    bc_info = {}
+    for seed in cfg["bc_seeds"]:
+        model = MaskablePPO("MlpPolicy", env, seed=seed, policy_kwargs=net, device="cpu")
+        losses = behaviour_clone(
+            model, obs, act, msk, epochs=cfg["bc_epochs"], learning_rate=cfg["bc_learning_rate"]
+        )
+        policy = SB3Policy(model, name=f"BC seed {seed}", null_levels=levels)
+        rows[f"BC seed {seed}"] = {s: _evaluate(policy, tasks[s]) for s in SPLITS}
+        bc_info[seed] = {"loss_first": losses[0], "loss_last": losses[-1]}
+    env.close()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = {
+        "command": "python -m experiments.agent_limits" + (" --quick" if quick else ""),
+        "config": cfg["path"],
+        "config_sha256": file_sha256(config),
+        "settings": {k: cfg.get(k) for k in CONFIG_KEYS},
+        "machine": machine_info(),
+        "finished": utc_now(),
+        "wall_time": time.perf_counter() - start,
+        "bound_wall_time": bound_time,
+        "n_demonstrations": len(demos),
+        "rows": rows,
+        "bound_per_task": bound,
+        "bc": bc_info,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    (out / "table.md").write_text(_table(summary, tasks))
+    return summary
+
+
+def _cell(entry: dict) -> str:
+    return f"{entry['success']}/{entry['n']}"
+
+
+def _table(s: dict, tasks: dict) -> str:
+    m = s["machine"]
+    lines = [
+        "# What limits the agents on the dexterous tier",
+        "",
+        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
+        f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s "
+        f"(the bound's searches {s['bound_wall_time']:.0f} s). Config `{s['config']}` (SHA-256 "
+        f"{s['config_sha256'][:12]}): "
+        + ", ".join(f"{k}={v}" for k, v in s["settings"].items())
+        + ". Model physics; the tier's train split "
+        f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
+        "",
+        "| policy | train success | held-out success | held-out sequences | held-out successes "
+        "with sliding or whole-arm modes |",
+        "|---|---|---|---|---|",
+    ]
+    for name, r in s["rows"].items():
+        label = {
+            "bound": "bound: exhaustive over the encoding's actions (time bins, null levels)",
+            "fixed-4": "fixed-4 (zero decisions: all-rolling, four equal segments)",
+        }.get(name, name)
+        h = r["held_out"]
+        seqs = h.get("sequences", "")
+        slide = h.get("sliding_or_whole_arm", "")
+        lines.append(f"| {label} | {_cell(r['train'])} | {_cell(h)} | {seqs} | {slide} |")
+    lines += [
+        "",
+        f"Behaviour cloning fits {s['n_demonstrations']} decisions of the bound's train-split "
+        "plans with a fresh MaskablePPO of the agent's config (full batch, Adam; negative "
+        "log-likelihood per seed: "
+        + ", ".join(
+            f"seed {k} {v['loss_first']:.2f} -> {v['loss_last']:.3f}" for k, v in s["bc"].items()
+        )
+        + ").",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring); returns the exit status."""
+    from wag_gym.cli import report
+
+    p = argparse.ArgumentParser(
+        prog="python -m experiments.agent_limits", description=__doc__.split("\n")[0]
+    )
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="config (YAML)")
+    p.add_argument("--out", default="results/agent_limits", help="output directory")
+    p.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
+    args = p.parse_args(argv)
+    try:
+        s = run(args.config, args.out, args.quick)
+    except ValueError as exc:
+        return report(exc)
+    print(f"wrote {args.out}/table.md ({s['wall_time']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""Behaviour cloning (agents.imitation) and the agent-limits study (experiments.agent_limits)."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from sb3_contrib import MaskablePPO
+
+import wag_gym  # noqa: F401 (registers the ids)
+from agents.imitation import behaviour_clone
+
+
+@pytest.fixture(scope="module")
+def demos():
+    """Random observations of the Discrete id, random masks, a demonstrated allowed action each."""
+    env = gym.make("WholeArmGraspDiscrete-v0", physics="model")
+    rng = np.random.default_rng(0)
+    n, k = 24, env.action_space.n
+    obs = np.array([env.observation_space.sample() for _ in range(n)])
+    masks = rng.random((n, k)) < 0.3
+    masks[np.arange(n), rng.integers(k, size=n)] = True
+    act = np.array([rng.choice(np.flatnonzero(m)) for m in masks])
+    return env, obs, act, masks
+
+
+def test_cloning_reproduces_the_demonstrations_under_their_masks(demos):
+    env, obs, act, masks = demos
+    model = MaskablePPO("MlpPolicy", env, seed=0, device="cpu")
+    before, _ = model.predict(obs, deterministic=True, action_masks=masks)
+    losses = behaviour_clone(model, obs, act, masks, epochs=300, learning_rate=3e-3)
+    after, _ = model.predict(obs, deterministic=True, action_masks=masks)
+    assert losses[-1] < 0.1 * losses[0]
+    assert np.array_equal(after, act) and not np.array_equal(before, act)
+    # the masks enter the likelihood: the same fit without them is a different (harder) problem
+    other = MaskablePPO("MlpPolicy", env, seed=0, device="cpu")
+    unmasked = behaviour_clone(other, obs, act, np.ones_like(masks), epochs=1)
+    assert unmasked[0] > losses[0]
+
+
+def test_cloning_refuses_bad_demonstrations(demos):
+    env, obs, act, masks = demos
+    model = MaskablePPO("MlpPolicy", env, seed=0, device="cpu")
+    forbidden = masks.copy()
+    forbidden[3, act[3]] = False
+    with pytest.raises(ValueError, match="demonstration 3 takes action"):
+        behaviour_clone(model, obs, act, forbidden)
+    with pytest.raises(ValueError, match="aligned"):
+        behaviour_clone(model, obs[:-1], act, masks)
+    with pytest.raises(ValueError, match="epochs"):
+        behaviour_clone(model, obs, act, masks, epochs=0)
+
+
+def test_agent_limits_quick_run(tmp_path):
+    from experiments import agent_limits
+
+    assert agent_limits.main(["--quick", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    rows = s["rows"]
+    assert set(rows) == {"bound", "fixed-4", "shipped agent", "BC seed 0"}
+    for name, r in rows.items():
+        assert r["train"]["n"] == r["held_out"]["n"] == 1, name
+    # the bound's plans replay through the encoding and teach the clone its training task
+    assert rows["bound"]["train"]["success"] == 1 and s["n_demonstrations"] >= 1
+    assert "bound: exhaustive over the encoding's actions" in (tmp_path / "table.md").read_text()
