@@ -465,8 +465,8 @@ def evaluate_draw(seed: int, cfg: dict, previous: dict | None = None) -> dict:
         }
         if r.census is not None:
             rec["levers"][cap.key]["census"] = r.census
-    rec["wall_time"] = time.perf_counter() - start + (
-        previous["wall_time"] if previous is not None else 0.0
+    rec["wall_time"] = (
+        time.perf_counter() - start + (previous["wall_time"] if previous is not None else 0.0)
     )
     return rec
 

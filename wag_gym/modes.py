@@ -272,6 +272,4 @@ def is_canonical(index: int, contacts: tuple[int, ...]) -> bool:
     released = released_link(index)
     if released is not None and (released not in contacts or len(contacts) < 2):
         return False
-    return all(
-        not (int(index) >> k) & 1 for k in range(4) if k not in contacts or k == released
-    )
+    return all(not (int(index) >> k) & 1 for k in range(4) if k not in contacts or k == released)
