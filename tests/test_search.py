@@ -238,3 +238,24 @@ def test_the_planner_branches_at_a_touch():
 def test_the_planner_rejects_bad_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         decision_planner(_model(redundancy=True), **kwargs)
+
+
+def test_search_over_an_encodings_fractions_replays_in_that_encoding():
+    """``fractions``: the optimum over the Discrete encoding's own actions (5 time bins)."""
+    from wag_gym.envs import DiscreteActions
+
+    bins = (1.0, 0.75, 0.5, 0.25, 0.0)
+    env = _model()
+    plan = decision_search(env, fractions=bins, max_evaluations=400)
+    assert plan.found
+    assert all(float(params[0]) in bins for _, params in plan.actions)
+    grid = decision_search(_model(), max_evaluations=400)  # on the 0.25 s grid instead
+    assert grid.found and grid.cost != plan.cost
+    enc = DiscreteActions(WholeArmGraspEnv(physics="model"), bins=5)
+    enc.reset(seed=0)
+    for index, params in plan.actions:
+        _, _, terminated, _, info = enc.step(index * 5 + int(round(float(params[0]) * 4)))
+    assert terminated and info["is_success"]
+    assert enc.unwrapped.episode_cost == pytest.approx(plan.cost, rel=1e-12)
+    with pytest.raises(ValueError, match="fractions"):
+        decision_search(_model(), fractions=[1.5])
