@@ -13,8 +13,8 @@ n_envs: 2
 fixed: []
 
 randomized:
-  - {env_id: WholeArmGraspDexterousDiscrete-v0, algo: maskable_ppo, timesteps: 20000}
-  - {env_id: WholeArmGraspDexterousParam-v0, algo: hybrid_ppo, timesteps: 20000}
+  - {env_id: WholeArmGraspDexterousDiscrete-v0, algo: maskable_ppo, timesteps: 12000}
+  - {env_id: WholeArmGraspDexterousParam-v0, algo: hybrid_ppo, timesteps: 12000}
 
 timesteps: null
 set: []
