@@ -406,3 +406,24 @@ def test_bad_null_motion_actions_raise_clear_errors():
         box.step(np.zeros(17, np.float32))
     # the state is untouched: a valid action still works
     assert env.step((mode_index("-R-R"), np.array([1.0, 0.0])))[4]["is_success"]
+
+
+def test_the_harness_records_the_mode_a_continuation_requests():
+    """After a stopping touch the requested mode names the new contact set (-RSS, not -R-S)."""
+    from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+    from wag_gym.evaluation.harness import evaluate
+    from wag_gym.evaluation.policy import native_action
+
+    class Plan:
+        name = "plan"
+
+        def reset(self, env):
+            self.steps = iter([("-R-R", 1.0), ("-R-S", 2.0), ("-RSS", 2.0)])
+
+        def act(self, obs, env):
+            return native_action(env, *next(self.steps))
+
+    env = WholeArmGraspEnv(physics="model", event_rule="decide")
+    (record,) = evaluate(Plan(), env, [None])
+    assert record.success and record.modes == ["-R-R", "-R-S", "-RSS"]
+    assert record.end_modes == ["-R-R", "-R-S", "-RSS"]

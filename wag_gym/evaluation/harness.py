@@ -210,7 +210,7 @@ def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
         action = policy.act(obs, base)
         decision += time.perf_counter() - t0
         index, _ = base.decode(action)
-        modes.append(str(decode_mode(index, base.mode.contacts)))
+        modes.append(str(decode_mode(index, base.contacts)))
         obs, _, terminated, truncated, info = base.step(action)
         done = terminated or truncated
         cost += float(info["cost"])
