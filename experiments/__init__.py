@@ -6,6 +6,10 @@
 * :mod:`experiments.paper` - the reproduction of the paper's section 5 (``results/paper``);
 * :mod:`experiments.reachable_set` - which fraction of the wide task family each capability
   solves, and what stops the rest (``results/reachable_set``);
+* :mod:`experiments.dexterous_tier` - the dexterous tier from the study's records
+  (``wag_gym/envs/data/dexterous_tier.json``, ``results/dexterous_tier``);
+* :mod:`experiments.agent_limits` - what limits the agents on the tier: the encoding's bound,
+  the fit, imitation (``results/agent_limits``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
 * :mod:`experiments.hybrid_toy` - HybridPPO against the argmax Box encoding on the hybrid toy
