@@ -179,13 +179,12 @@ def build(
     with the same settings resumes from it (only new candidates are checked).
     """
     from experiments.provenance import file_sha256, machine_info, utc_now
-    from experiments.reachable_set import least_capability, plan_text
+    from experiments.reachable_set import least_capability, plan_text, read_records
     from wag_gym.envs.task_family import seeded_wide_task
 
     start = time.perf_counter()
     records_path = Path(records_path)
-    records = [json.loads(line) for line in records_path.read_text().splitlines() if line]
-    records.sort(key=lambda r: r["seed"])
+    records = read_records(records_path)
     study = records[0]["key"]["settings"]
     dexterous, rolling, rejected = [], [], []
     candidates = [

@@ -471,6 +471,19 @@ def evaluate_draw(seed: int, cfg: dict, previous: dict | None = None) -> dict:
     return rec
 
 
+def read_records(path: str | Path) -> list[dict]:
+    """The study's records in ``path`` (``records.jsonl``), one per draw in seed order: the last
+    line of a seed wins (a record completed with a new lever is appended after the old one)."""
+    by_seed: dict[int, dict] = {}
+    for line in Path(path).read_text().splitlines():
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # a record cut by an interrupted run
+        by_seed[rec["seed"]] = rec
+    return [by_seed[s] for s in sorted(by_seed)]
+
+
 def _complete(rec: dict) -> bool:
     """Whether a record has every implemented capability."""
     return all(c.key in rec["levers"] for c in CAPABILITIES if c.run is not None)
@@ -801,13 +814,8 @@ def run(
     jl = out / "records.jsonl"
     done: dict[int, dict] = {}
     if jl.is_file():
-        for line in jl.read_text().splitlines():
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a record cut by an interrupted run
-            if rec.get("key") == key and rec["seed"] in seeds:
-                done[rec["seed"]] = rec  # the last record of a seed wins (a completed one)
+        mine = [r for r in read_records(jl) if r.get("key") == key and r["seed"] in seeds]
+        done = {r["seed"]: r for r in mine}
     with jl.open("w") as fh:
         for rec in done.values():
             fh.write(json.dumps(rec) + "\n")
@@ -825,6 +833,9 @@ def run(
                 fh.write(json.dumps(rec) + "\n")
             bar.update(1)
     records = [done[s] for s in seeds]
+    with jl.open("w") as fh:  # one line per draw again
+        for rec in records:
+            fh.write(json.dumps(rec) + "\n")
     wall = time.perf_counter() - start
     header = {
         "command": command,

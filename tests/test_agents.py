@@ -362,7 +362,7 @@ def test_benchmark_quick_evaluates_the_shipped_agents(tmp_path):
 @pytest.mark.parametrize(
     "text, match",
     [
-        ("seeds: [0]\nfixed: []\n", "no fixed-task runs"),
+        ("seeds: [0]\nfixed: []\n", "lists no runs"),
         ("nope: 1\nfixed: []\n", "unknown keys"),
         ("fixed: [{algo: ppo, env_id: WholeArmGraspDiscrete-v0, timesteps: 10}]\n", "ppo"),
         (
