@@ -20,6 +20,18 @@ with zero value, zero slope at the other end and zero curvature at both ends. Wi
 ``v_a = v_b = 0`` it is the rest-to-rest quintic, evaluated by the same arithmetic
 (:func:`segment_state`). :func:`switch_velocities` gives the usual choice: the nominal straight
 line's velocity at interior switches, zero at ``t = 0`` and ``t_goal``.
+
+Starting from a measured state (the closed loop, docs/modeling.md §6): the object is where the
+world put it, moving and accelerating, and rejoins the segment's end pose ``q_b`` (velocity
+``v_b``, zero acceleration) at ``t_j+1``. Six conditions, position, velocity and acceleration at
+both ends, make the quintic the lowest-order polynomial that meets them; the measured
+acceleration ``a_a`` adds the third Hermite basis function
+
+    q(t) += T^2 a_a g_a(u),    g_a(u) = u^2 (1 - u)^3 / 2 = u^2/2 - 3 u^3/2 + 3 u^4/2 - u^5/2,
+
+with zero value and slope and unit curvature at ``u = 0`` (so ``q_ddot(t_j) = a_a``) and zero
+value, slope and curvature at ``u = 1`` (:func:`segment_state_measured`; with ``a_a = 0`` it
+is :func:`segment_state_bc`, bit for bit).
 """
 
 from __future__ import annotations
@@ -32,6 +44,7 @@ __all__ = [
     "nominal_velocity",
     "segment_state",
     "segment_state_bc",
+    "segment_state_measured",
     "switch_velocities",
 ]
 
@@ -134,4 +147,42 @@ def segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t):
         q[i] += T * (v_a[i] * ha + v_b[i] * hb)
         qd[i] += v_a[i] * hda + v_b[i] * hdb
         qdd[i] += (v_a[i] * hdda + v_b[i] * hddb) / T
+    return q, qd, qdd
+
+
+@njit(cache=True, error_model="numpy")
+def segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t):
+    """Pose, velocity and acceleration on the segment that starts from a measured state.
+
+    The quintic of the module docstring: ``q_a``, ``v_a`` and the acceleration ``a_a`` at
+    ``t_a`` (a measured state, docs/modeling.md §6), ``q_b``, ``v_b`` and zero acceleration at
+    ``t_b``: :func:`segment_state_bc` plus ``T^2 a_a g_a(u)``. With ``a_a = 0`` it returns
+    :func:`segment_state_bc` itself (the rest-to-rest segments of eq. 29-30 and the switches
+    on the move, bit for bit).
+
+    Args:
+        q_a, q_b: Poses at ``t_a`` and ``t_b``.
+        v_a, v_b: Object velocities at ``t_a`` and ``t_b``.
+        a_a: Object acceleration at ``t_a``.
+        t_a, t_b: Segment start and end (``t_b > t_a``).
+        t: Query time; clipped to ``[t_a, t_b]``.
+
+    Returns:
+        ``(q, q_dot, q_ddot)``, each of shape (3,).
+    """
+    q, qd, qdd = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t)
+    if a_a[0] == 0.0 and a_a[1] == 0.0 and a_a[2] == 0.0:
+        return q, qd, qdd
+    T = t_b - t_a
+    u = min(max((t - t_a) / T, 0.0), 1.0)
+    u2 = u * u
+    u3 = u2 * u
+    u4 = u3 * u
+    g = 0.5 * u2 - 1.5 * u3 + 1.5 * u4 - 0.5 * u4 * u
+    gd = u - 4.5 * u2 + 6.0 * u3 - 2.5 * u4
+    gdd = 1.0 - 9.0 * u + 18.0 * u2 - 10.0 * u3
+    for i in range(3):
+        q[i] += T * T * a_a[i] * g
+        qd[i] += T * a_a[i] * gd
+        qdd[i] += a_a[i] * gdd
     return q, qd, qdd

@@ -13,6 +13,11 @@ id                                      action space
 ``WholeArmGraspDexterous-v0``           native ``Tuple(Discrete(16), Box([0, -1], [1, 1]))``
 ``WholeArmGraspDexterousBox-v0``        ``Box(-1, 1, (18,))``
 ``WholeArmGraspDexterousDiscrete-v0``   ``Discrete(240)`` (mode x 5 bins x null levels -1/0/1)
+``WholeArmGraspMismatch-v0``            native, closed loop under model-plant mismatch
+``WholeArmGraspMismatchBox-v0``         Box encoding, closed loop under mismatch
+``WholeArmGraspMismatchDiscrete-v0``    Discrete encoding, closed loop under mismatch
+``WholeArmGraspMismatchParam-v0``       Param encoding, closed loop under mismatch
+``WholeArmGraspDexterousMismatch*-v0``  the three dexterous ids, closed loop under mismatch
 ======================================  =====================================================
 
 The three ``Dexterous`` ids are the **dexterous tier**
@@ -23,6 +28,13 @@ from the grasp the tier names. They switch on the decisions that solve it
 set's mode; ``redundancy=True``: the null-space parameter); a reset draws a task of the tier's
 ``train`` split, and ``reset(options={"task_seed": i})`` selects task ``i`` (the benchmark's
 ``held_out`` split is never drawn).
+
+The ``Mismatch`` ids run the **closed loop under model-plant mismatch**
+(``feedback="closed"``: every decision starts from PyBullet's measured state;
+``mismatch=True``: every reset draws a plant, from ``reset(seed=...)``, that differs from the
+model the inverse problem and the planners use; :mod:`wag_gym.envs.mismatch`). They are the
+ids to train agents that act on what happened (``physics="model"`` makes them the model again:
+the world is then the model and the draw does nothing).
 
 Every id accepts the keyword arguments of :class:`WholeArmGraspEnv` (``physics="model"`` for the
 analytic-only variant, ``render_mode``, ...); the encoded ids are the native env inside an
@@ -67,6 +79,7 @@ _DEXTEROUS = {
     "event_rule": "decide",
     "redundancy": True,
 }
+_MISMATCH = {"feedback": "closed", "mismatch": True}
 _IDS = {
     "WholeArmGrasp-v0": ("native", {}),
     "WholeArmGraspBox-v0": ("box", {}),
@@ -81,6 +94,17 @@ _IDS = {
     "WholeArmGraspDexterousDiscrete-v0": (
         "discrete",
         {**_DEXTEROUS, "null_levels": (-1.0, 0.0, 1.0)},
+    ),
+    # the closed loop on PyBullet's measured state under model-plant mismatch
+    "WholeArmGraspMismatch-v0": ("native", _MISMATCH),
+    "WholeArmGraspMismatchBox-v0": ("box", _MISMATCH),
+    "WholeArmGraspMismatchDiscrete-v0": ("discrete", _MISMATCH),
+    "WholeArmGraspMismatchParam-v0": ("param", _MISMATCH),
+    "WholeArmGraspDexterousMismatch-v0": ("native", {**_DEXTEROUS, **_MISMATCH}),
+    "WholeArmGraspDexterousMismatchBox-v0": ("box", {**_DEXTEROUS, **_MISMATCH}),
+    "WholeArmGraspDexterousMismatchDiscrete-v0": (
+        "discrete",
+        {**_DEXTEROUS, **_MISMATCH, "null_levels": (-1.0, 0.0, 1.0)},
     ),
 }
 ENV_IDS = tuple(_IDS)

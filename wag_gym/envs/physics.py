@@ -10,6 +10,10 @@ as a :class:`SegmentOutcome`: the measured end state, the cost of the torques ac
 * :class:`PyBulletPhysics` (``physics="pybullet"``): the plan is executed in PyBullet
   (:func:`wag_gym.sim.executor.execute_plan`: planned torques as feedforward plus PD tracking);
   the outcome is what PyBullet measured, and a lost contact or a drift from the plan fails it.
+  Its :attr:`SegmentOutcome.measured` is the world's state at the segment's end, which the
+  env's closed loop (``feedback="closed"``) starts the next decision from. Given a
+  :class:`~wag_gym.envs.mismatch.PlantDraw` at reset, the PyBullet plant differs from the model
+  (mass, inertia, friction, link radius, joint damping, torque noise); the model never sees it.
 
 Both can give a :class:`~wag_gym.sim.scene.GraspScene` at a state for rendering
 (:meth:`Physics.scene_at`); the model builds one only when asked.
@@ -23,12 +27,43 @@ from typing import Protocol
 
 import numpy as np
 
+from wag_gym.envs.mismatch import PlantDraw
 from wag_gym.failures import FailureCode
 from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
 from wag_gym.modes import ContactMode
 from wag_gym.task import TaskParams
 
-__all__ = ["SegmentOutcome", "Physics", "ModelPhysics", "PyBulletPhysics", "make_physics"]
+__all__ = [
+    "MeasuredState",
+    "SegmentOutcome",
+    "Physics",
+    "ModelPhysics",
+    "PyBulletPhysics",
+    "make_physics",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredState:
+    """The world's state at a segment's end, as PyBullet measured it (the closed loop's start).
+
+    Attributes:
+        q: Object pose, shape (3,).
+        q_dot: Object velocity, shape (3,).
+        q_ddot: Object acceleration, shape (3,): the last physics step's velocity change over
+            ``dt`` (the acceleration Bullet's semi-implicit Euler step integrated; zeros for a
+            segment of one instant).
+        theta: Joint angles, shape (4,).
+        theta_dot: Joint velocities, shape (4,).
+        contacts: The links with a Bullet contact point on the object at the end.
+    """
+
+    q: np.ndarray
+    q_dot: np.ndarray
+    q_ddot: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    contacts: tuple[int, ...]
 
 
 @dataclass
@@ -45,6 +80,8 @@ class SegmentOutcome:
         execution: PyBullet's :class:`~wag_gym.sim.executor.ExecutionResult` (None for the
             model).
         info: Extra ``info`` entries (PyBullet: pose errors, contacts measured).
+        measured: The measured end state (PyBullet), None when the world is the model (its end
+            state is the plan's).
     """
 
     q: np.ndarray
@@ -55,6 +92,7 @@ class SegmentOutcome:
     code: FailureCode = FailureCode.NONE
     execution: object | None = None
     info: dict = field(default_factory=dict)
+    measured: MeasuredState | None = None
 
 
 class Physics(Protocol):
@@ -62,9 +100,16 @@ class Physics(Protocol):
 
     name: str
 
-    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
+    def reset(
+        self,
+        task: TaskParams,
+        theta: np.ndarray,
+        mode: ContactMode,
+        plant: PlantDraw | None = None,
+    ) -> None:
         """Put the world in ``task``'s starting state with the hand at ``theta`` holding the
-        object in ``mode``."""
+        object in ``mode``; ``plant`` is the episode's mismatch draw (None: the model's
+        plant)."""
 
     def run(self, plan: PlanResult) -> SegmentOutcome:
         """Run one planned segment from the current state."""
@@ -82,13 +127,16 @@ class _SceneOwner:
     def __init__(self) -> None:
         self._scene = None
 
-    def _scene_for(self, task: TaskParams):
-        if self._scene is not None and self._scene.task != task:
+    def _scene_for(self, task: TaskParams, joint_damping=(0.0, 0.0, 0.0, 0.0)):
+        damping = tuple(float(v) for v in joint_damping)
+        if self._scene is not None and (
+            self._scene.task != task or self._scene.joint_damping != damping
+        ):
             self.close()
         if self._scene is None:
             from wag_gym.sim.scene import GraspScene  # PyBullet only when a scene is needed
 
-            self._scene = GraspScene(task)
+            self._scene = GraspScene(task, joint_damping=damping)
         return self._scene
 
     def close(self) -> None:
@@ -110,8 +158,14 @@ class ModelPhysics(_SceneOwner):
         super().__init__()
         self._task: TaskParams | None = None
 
-    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
-        self._task = task
+    def reset(
+        self,
+        task: TaskParams,
+        theta: np.ndarray,
+        mode: ContactMode,
+        plant: PlantDraw | None = None,
+    ) -> None:
+        self._task = task  # the model is the world: a plant draw changes nothing
 
     def run(self, plan: PlanResult) -> SegmentOutcome:
         return SegmentOutcome(
@@ -146,11 +200,30 @@ class PyBulletPhysics(_SceneOwner):
         self.settings = settings
         self.solver_settings = solver_settings or SolverSettings()
         self.hold_time = float(hold_time)
+        self._noise = None
 
-    def reset(self, task: TaskParams, theta: np.ndarray, mode: ContactMode) -> None:
-        scene = self._scene_for(task)
+    def reset(
+        self,
+        task: TaskParams,
+        theta: np.ndarray,
+        mode: ContactMode,
+        plant: PlantDraw | None = None,
+    ) -> None:
+        from wag_gym.sim.executor import TorqueNoise
+
+        if plant is None:
+            scene = self._scene_for(task)
+            self._noise = None
+        else:  # the plant differs from the model; only the scene and the actuators know it
+            scene = self._scene_for(plant.plant_task(task), plant.joint_damping)
+            self._noise = TorqueNoise(
+                plant.torque_noise_relative,
+                plant.torque_noise_absolute,
+                np.random.default_rng(plant.noise_seed),
+            )
         scene.reset(task.q_start, theta)
-        # hold the grasp: the static torques of the initial state (the plan's first instant)
+        # hold the grasp: the model's static torques of the initial state (the plan's first
+        # instant)
         hold = solve_segment(
             task, mode, 0.0, min(self.hold_time, task.t_goal), theta, settings=self.solver_settings
         )
@@ -161,8 +234,12 @@ class PyBulletPhysics(_SceneOwner):
 
         if self._scene is None:
             raise RuntimeError("PyBulletPhysics.run() before reset()")
-        ex = execute_plan(self._scene, plan, self.settings)
+        ex = execute_plan(self._scene, plan, self.settings, self._noise)
         failure, code = "", FailureCode.NONE
+        touching = ex.touching[-1] if len(ex.touching) else np.zeros(4, dtype=bool)
+        contacts = tuple(int(k) for k in np.flatnonzero(touching))
+        dt = self._scene.task.dt
+        q_ddot = (ex.q_dot[-1] - ex.q_dot[-2]) / dt if len(ex.t) > 1 else np.zeros(3)
         if ex.failure:
             failure = f"PyBullet: {ex.failure} at t={ex.failure_time:.3f}"
             code = FailureCode.PYBULLET_EXECUTION
@@ -179,7 +256,16 @@ class PyBulletPhysics(_SceneOwner):
                 "pose_error_mm": 1e3 * ex.final_position_error,
                 "pose_error_deg": math.degrees(ex.final_angle_error),
                 "max_pose_error_mm": 1e3 * float(ex.position_error.max()),
+                "contacts_measured": contacts,
             },
+            measured=MeasuredState(
+                q=ex.q[-1].copy(),
+                q_dot=ex.q_dot[-1].copy(),
+                q_ddot=q_ddot,
+                theta=ex.theta[-1].copy(),
+                theta_dot=ex.theta_dot[-1].copy(),
+                contacts=contacts,
+            ),
         )
 
     def scene_at(self, q: np.ndarray, theta: np.ndarray):

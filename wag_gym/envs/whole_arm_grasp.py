@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -11,10 +12,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from wag_gym.envs.physics import SegmentOutcome, make_physics
+from wag_gym.envs.mismatch import MismatchRanges, PlantDraw, check_mismatch, draw_plant
+from wag_gym.envs.physics import MeasuredState, SegmentOutcome, make_physics
 from wag_gym.envs.rendering import HumanWindow, check_render_size, render_frame
 from wag_gym.failures import FailureCode
 from wag_gym.grasp import Grasp, GraspCandidate, initial_grasp
+from wag_gym.mechanics.contact import CF_GAP, CF_VN, CF_VT, contact_records
 from wag_gym.mechanics.feasibility import (
     check_feasibility,
     check_feasibility_batch,
@@ -46,12 +49,13 @@ __all__ = ["WholeArmGraspEnv", "Segment"]
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random", "dexterous")
 _EVENT_RULES = ("join", "decide")
+_FEEDBACK = ("open", "closed")
 
 #: The attributes that make up an episode's state (:meth:`WholeArmGraspEnv.snapshot`).
 _EPISODE_STATE = (
     "t", "decisions", "theta", "theta_dot", "mode", "q_measured", "theta_measured",
     "theta_dot_measured", "contact_positions", "episode_cost", "segments", "_touch", "_poly",
-    "_contacts_after", "_end_slip", "_status",
+    "_contacts_after", "_end_slip", "_status", "_measured",
 )  # fmt: skip
 #: Why ``step`` refuses, by the env's status (``"running"``: it steps).
 _NOT_RUNNING = {
@@ -154,6 +158,33 @@ class WholeArmGraspEnv(gym.Env):
     refused (:func:`~wag_gym.mechanics.inverse.can_switch`): masked out, and if chosen the
     episode fails with ``FailureCode.SWITCH_REFUSED`` and the link and slip speed named. At a
     touch (which is also a moving state) the same rule applies to the links already in contact.
+
+    **Closed loop** (``feedback="closed"``, PyBullet physics). By default (``"open"``) the
+    next decision starts from the *model's* planned end state whatever PyBullet measured: the
+    plan is executed open loop. With ``"closed"`` every decision after the first starts from
+    the world's state as PyBullet measured it at the segment's end: the object's pose, velocity
+    and acceleration (:class:`~wag_gym.envs.physics.MeasuredState`) and the joint angles and
+    velocities. The next segment's object trajectory starts there and rejoins the segment's
+    end pose (the nominal pose at the switching time, at rest; after a stopping touch the
+    stopped polynomial's end) with the quintic of
+    :func:`~wag_gym.trajectory.segment_state_measured` (docs/modeling.md §6). The masks and the
+    check at ``t_j`` judge the mode at that measured state. The model's contact rows there have
+    a gap and, for rolling contacts, a slip that the Baumgarte stabilisation of the inverse
+    problem closes within about ``7 / baumgarte`` (0.14 s); the segment's gap tolerance grows by
+    the gap the stabilisation may still show, ``|gap| + |v_N| / (e lam)`` at the start
+    (docs/modeling.md §5). ``info["start_gap"]`` [m] and ``info["start_slip"]`` [m/s] give the
+    largest gap of the links in contact and the largest slip of the rolling ones at the state
+    the next decision starts from (open loop: the model's own, ~1e-9), and
+    ``info["contacts_measured"]`` the links PyBullet found touching at the segment's end. With
+    ``physics="model"`` the world is the model and ``"closed"`` equals ``"open"`` bit for bit.
+
+    **Model-plant mismatch** (``mismatch=True``, the ``*Mismatch*`` ids): every reset draws a
+    plant from ``np_random`` (``reset(seed=...)`` fixes it) that PyBullet simulates and the model
+    never sees: object mass and inertia +-15 %, friction +-25 %, link radius +-2 mm, joint
+    damping 0-0.05 N m s/rad and torque noise of 2 % + 0.05 N m
+    (:class:`~wag_gym.envs.mismatch.MismatchRanges`, whose docstring says why).
+    ``info["plant"]`` records the draw (an empty dict without mismatch). The observation is
+    the measured one, as always; the draw does nothing with ``physics="model"``.
 
     ## Action Space
     ``Tuple((Discrete(16), Box(0, 1, (1,), float32)))``:
@@ -259,7 +290,8 @@ class WholeArmGraspEnv(gym.Env):
     task_pool=None, min_segment=0.1, max_decisions=10, torque_limit=30.0, reward_scale=0.01,
     failure_penalty=None, goal_tolerance=(0.005, math.radians(1)), mask_forces=True,
     solver_settings=None, execution_settings=None, render_mode=None, render_size=(480, 360),
-    event_rule="join", redundancy=False, switch_on_move=False, release=False)``
+    event_rule="join", redundancy=False, switch_on_move=False, release=False, feedback="open",
+    mismatch=False)``
 
     * ``physics``: ``"pybullet"`` (default) or ``"model"`` (the inverse problem only, fast).
     * ``task``: a :class:`~wag_gym.task.TaskParams` (default the paper's).
@@ -285,7 +317,11 @@ class WholeArmGraspEnv(gym.Env):
       *Switching on the move*).
     * ``release``: ``False`` (default, contacts never break) or ``True`` (a decision may release
       one link; see *Action Space*).
-    * The defaults of the four reproduce every earlier version's results bit for bit.
+    * ``feedback``: ``"open"`` (default: the next decision starts from the model's planned end
+      state) or ``"closed"`` (from PyBullet's measured state; see *Closed loop*).
+    * ``mismatch``: ``False`` (default), ``True`` (the default ranges) or a
+      :class:`~wag_gym.envs.mismatch.MismatchRanges` (see *Model-plant mismatch*).
+    * The defaults of these six reproduce every earlier version's results bit for bit.
 
     ## Version History
     * v0: initial version; the encodings became ``gymnasium.ActionWrapper`` wrappers (same ids, same
@@ -295,7 +331,12 @@ class WholeArmGraspEnv(gym.Env):
       ``WholeArmGraspDexterous*-v0`` ids; then ``info["failure_time"]``/``["failure_link"]``,
       :meth:`mode_refusal`, :meth:`snapshot`/:meth:`restore`, :meth:`planning_copy` and
       :attr:`continuing` for searches over decisions; then ``release`` (release and re-grasp,
-      ``FailureCode.RELEASE_REFUSED``) and :attr:`n_modes`.
+      ``FailureCode.RELEASE_REFUSED``) and :attr:`n_modes`. Issue 10 added ``feedback`` (the
+      closed loop on PyBullet's measured state) and ``mismatch`` (defaults: unchanged
+      behaviour), ``info["feedback"]``, ``["plant"]``, ``["contacts_measured"]``,
+      ``["start_gap"]`` and ``["start_slip"]``, :attr:`plant`, and the
+      ``WholeArmGraspMismatch*-v0`` and ``WholeArmGraspDexterousMismatch*-v0`` ids (closed loop
+      under mismatch).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -321,9 +362,17 @@ class WholeArmGraspEnv(gym.Env):
         redundancy: bool = False,
         switch_on_move: bool = False,
         release: bool = False,
+        feedback: str = "open",
+        mismatch: bool | MismatchRanges = False,
     ):
         if not isinstance(event_rule, str) or event_rule not in _EVENT_RULES:
             raise ValueError(f"event_rule must be 'join' or 'decide', got {event_rule!r}")
+        if not isinstance(feedback, str) or feedback not in _FEEDBACK:
+            raise ValueError(
+                f"feedback must be 'open' (the model's planned state) or 'closed' (PyBullet's "
+                f"measured state), got {feedback!r}"
+            )
+        self.mismatch = check_mismatch(mismatch)
         for name, flag in (
             ("redundancy", redundancy),
             ("switch_on_move", switch_on_move),
@@ -372,6 +421,8 @@ class WholeArmGraspEnv(gym.Env):
         self.redundancy = bool(redundancy)
         self.switch_on_move = bool(switch_on_move)
         self.release = bool(release)
+        self.feedback = feedback
+        self.plant: PlantDraw | None = None
         self.solver_settings = solver_settings or SolverSettings()
         self.execution_settings = execution_settings
         self.render_mode = render_mode
@@ -417,8 +468,10 @@ class WholeArmGraspEnv(gym.Env):
         options = self._check_options(options)
         super().reset(seed=seed)
         self.task, self.grasp = self._choose_task(options)
+        if self.mismatch is not None:  # after the task: the draw never changes which task
+            self.plant = draw_plant(self.mismatch, self.np_random)
         self._reset_state()
-        self._physics.reset(self.task, self.theta, self.mode)
+        self._physics.reset(self.task, self.theta, self.mode, self.plant)
         self._update_contact_positions()
         self._status = "running"
         if self.render_mode == "human":
@@ -446,6 +499,7 @@ class WholeArmGraspEnv(gym.Env):
             info.update(outcome.info)
             failure, code = outcome.failure, outcome.code
             self._advance(plan, outcome, t_next)
+            info["start_gap"], info["start_slip"] = self.start_residuals()
             if self._touch is not None:
                 info["touch"] = self._touch_text()
         self.decisions += 1
@@ -718,18 +772,7 @@ class WholeArmGraspEnv(gym.Env):
         failure, code = self.mode_refusal(mode)
         if failure:
             return None, failure, code
-        kwargs: dict = {}
-        if self._touch is not None:  # continue the stopped segment's polynomial from the touch
-            poly = self._poly
-            kwargs.update(
-                q_start=poly.q_a, q_end=poly.q_b, t_a=poly.t_a, t_b=poly.t_b,
-                v_start=poly.v_a, v_end=poly.v_b, touch=True,
-            )  # fmt: skip
-        elif self.switch_on_move:
-            v_a, v_b = switch_velocities(
-                self.task.q_start, self.task.q_goal, self.task.t_goal, self.t, t_next
-            )
-            kwargs.update(v_start=v_a, v_end=v_b)
+        kwargs = self._polynomial(t_next)
         if self.redundancy:
             kwargs["null_motion"] = null_motion
         if self._may_stop(t_next):
@@ -741,7 +784,7 @@ class WholeArmGraspEnv(gym.Env):
             t_next,
             self.theta,
             self.theta_dot,
-            self.solver_settings,
+            self._segment_settings(mode, t_next),
             segment_index=len(self.segments),
             **kwargs,
         )
@@ -820,6 +863,71 @@ class WholeArmGraspEnv(gym.Env):
                 )
         return "", FailureCode.NONE
 
+    def _polynomial(self, t_next: float) -> dict:
+        """The object polynomial of the segment to ``t_next`` (``solve_segment`` arguments).
+
+        After a stopping touch, the stopped segment's polynomial (the touch's continuation);
+        with ``switch_on_move``, the nominal line's velocities at interior switches; at a
+        measured start (``feedback="closed"``) the same segment's end, reached from the
+        measured pose, velocity and acceleration at ``t`` (docs/modeling.md §6). Else the
+        rest-to-rest segment of eq. 29-30 (no arguments).
+        """
+        kwargs: dict = {}
+        if self._touch is not None:  # continue the stopped segment's polynomial from the touch
+            poly = self._poly
+            kwargs.update(
+                q_start=poly.q_a, q_end=poly.q_b, t_a=poly.t_a, t_b=poly.t_b,
+                v_start=poly.v_a, v_end=poly.v_b, a_start=poly.a_a, touch=True,
+            )  # fmt: skip
+        elif self.switch_on_move:
+            v_a, v_b = switch_velocities(
+                self.task.q_start, self.task.q_goal, self.task.t_goal, self.t, t_next
+            )
+            kwargs.update(v_start=v_a, v_end=v_b)
+        if self._measured is not None:  # the closed loop: from the world's state to that end
+            m = self._measured
+            kwargs.update(q_start=m.q, v_start=m.q_dot, a_start=m.q_ddot, t_a=self.t)
+        return kwargs
+
+    def _segment_settings(self, mode: ContactMode, t_next: float) -> SolverSettings:
+        """The solver settings of the segment to ``t_next``: the env's, and at a measured start
+        a gap tolerance grown by what the stabilisation may still show of the measured gap.
+
+        With Baumgarte's ``g'' + 2 lam g' + lam^2 g = 0`` on a contact row from gap ``g_0`` and
+        rate ``v_N``, ``|g(t)| <= |g_0| + |v_N| / (e lam)`` (``|g_0| + |v_N| (t_next - t)``
+        without stabilisation); the tolerance is ``gap_tol`` plus the largest such bound over
+        the mode's contacts (docs/modeling.md §5), so that the measured gap is closed, not
+        refused.
+        """
+        if self._measured is None:
+            return self.solver_settings
+        m = self._measured
+        C = contact_records(self.task.packed(), m.q, m.q_dot, self.theta, self.theta_dot)
+        lam = self.solver_settings.baumgarte
+        rate = 1.0 / (math.e * lam) if lam > 0 else t_next - self.t
+        bound = max(
+            (abs(C[k, CF_GAP]) + abs(C[k, CF_VN]) * rate for k in mode.contacts), default=0.0
+        )
+        return dataclasses.replace(
+            self.solver_settings, gap_tol=self.solver_settings.gap_tol + float(bound)
+        )
+
+    def start_residuals(self) -> tuple[float, float]:
+        """The model's contact-row residuals at the state the next decision starts from.
+
+        Returns:
+            ``(gap, slip)``: the largest ``|gap|`` [m] over the links in contact and the
+            largest relative tangential speed ``|v_T|`` [m/s] over the rolling ones, at the
+            measured state in closed loop (what the Baumgarte stabilisation closes), at the
+            model's planned state in open loop.
+        """
+        q, q_dot, _ = self._object_state()
+        C = contact_records(self.task.packed(), q, q_dot, self.theta, self.theta_dot)
+        gap = max((abs(C[k, CF_GAP]) for k in self.contacts), default=0.0)
+        rolling = [k for k in self.mode.contacts if self.mode.text[k] == "R"]
+        slip = max((abs(C[k, CF_VT]) for k in rolling), default=0.0)
+        return float(gap), float(slip)
+
     def _may_stop(self, t_next: float) -> bool:
         """Whether the segment ends at a touch (``event_rule="decide"``): only when a decision is
         left for its continuation and, if that ends before ``t_goal``, one more after it."""
@@ -829,13 +937,20 @@ class WholeArmGraspEnv(gym.Env):
         return left >= (1 if t_next >= self.task.t_goal else 2)
 
     def _advance(self, plan: PlanResult, outcome: SegmentOutcome, t_next: float) -> None:
-        """Book the executed segment: the plan's hand state and mode, the measured world."""
+        """Book the executed segment: the measured world, and the state the next decision
+        starts from: the plan's (open loop) or the measured one (closed loop, PyBullet)."""
         self.segments.append(Segment(plan, outcome.execution))
         self.q_measured = outcome.q
         self.theta_measured = outcome.theta
         self.theta_dot_measured = outcome.theta_dot
-        self.theta = plan.theta[-1].copy()
-        self.theta_dot = plan.theta_dot[-1].copy()
+        measured = outcome.measured if self.feedback == "closed" else None
+        self._measured = measured
+        if measured is None:
+            self.theta = plan.theta[-1].copy()
+            self.theta_dot = plan.theta_dot[-1].copy()
+        else:
+            self.theta = measured.theta.copy()
+            self.theta_dot = measured.theta_dot.copy()
         self.mode = ContactMode(plan.modes[-1])
         self._end_slip = np.nan_to_num(plan.slip_velocity[-1])
         if plan.stopped:  # the touch time, the object moving on the segment's polynomial
@@ -864,8 +979,12 @@ class WholeArmGraspEnv(gym.Env):
         )
 
     def _object_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The model object's ``(q, q_dot, q_ddot)`` now: on the stopped segment's polynomial
-        after a touch, on the nominal line (with its velocity on the move) at a switch."""
+        """The object's ``(q, q_dot, q_ddot)`` the next decision starts from: the measured one
+        in closed loop; else the model's, on the stopped segment's polynomial after a touch, on
+        the nominal line (with its velocity on the move) at a switch."""
+        if self._measured is not None:
+            m = self._measured
+            return m.q, m.q_dot, m.q_ddot
         if self._touch is not None:
             return self._poly.state(self.t)
         q_dot = np.zeros(3)
@@ -977,10 +1096,13 @@ class WholeArmGraspEnv(gym.Env):
         self._poly: SegmentPolynomial | None = None
         self._contacts_after: tuple[int, ...] = ()
         self._end_slip = np.zeros(4)
+        # the measured state the next decision starts from (closed loop), else None
+        self._measured: MeasuredState | None = None
 
     def _check_args(self) -> dict:
-        """Arguments of the feasibility checks at the current switching time (object at rest)."""
-        return {
+        """Arguments of the feasibility checks at the current switching time (object at rest;
+        in closed loop at the measured state)."""
+        args = {
             "task": self.task,
             "q": self.q_nominal,
             "theta": self.theta,
@@ -988,6 +1110,10 @@ class WholeArmGraspEnv(gym.Env):
             "settings": self.solver_settings,
             "forces": self.mask_forces,
         }
+        if self._measured is not None:
+            m = self._measured
+            args.update(q=m.q, q_dot=m.q_dot, q_ddot=m.q_ddot)
+        return args
 
     def _next_time(self, frac: float) -> float:
         if self._touch is not None:  # a continuation keeps the stopped segment's end
@@ -999,10 +1125,9 @@ class WholeArmGraspEnv(gym.Env):
         return float(min(t_next, T))
 
     def _update_contact_positions(self) -> None:
-        mode, q = self.mode, self.q_nominal
+        mode, q = self.mode, self._object_state()[0]
         if self._touch is not None:  # the new link's position (its mode is not chosen yet)
             mode = ContactMode("".join("R" if k in self.contacts else "-" for k in range(4)))
-            q = self._poly.state(self.t)[0]
         mm = mode_matrices(self.task, q, self.theta, mode, settings=self.solver_settings)
         self.contact_positions = np.array(
             [
@@ -1054,6 +1179,11 @@ class WholeArmGraspEnv(gym.Env):
             "max_pose_error_mm": 0.0,
             "contact_events": (),
             "new_contacts_measured": (),
+            "contacts_measured": (),
+            "feedback": self.feedback,
+            "plant": {} if self.plant is None else self.plant.as_dict(),
+            "start_gap": 0.0,
+            "start_slip": 0.0,
             "is_success": False,
             "touch": "",
             "null_motion": 0.0,

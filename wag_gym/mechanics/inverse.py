@@ -36,8 +36,10 @@ this from the stopped result alone (it carries its :class:`SegmentPolynomial`).
 
 Decisions beyond the paper (docs/modeling.md §5): ``null_motion`` steers the null space of a
 redundant mode (:func:`~wag_gym.mechanics.instant.null_direction`), ``v_start``/``v_end`` let the
-object switch on the move (:func:`~wag_gym.trajectory.segment_state_bc`), and
-:func:`can_switch` refuses S->R while the contact still slips.
+object switch on the move (:func:`~wag_gym.trajectory.segment_state_bc`), ``a_start`` (with
+``q_start``/``v_start``) starts the object from a measured state (the closed loop,
+:func:`~wag_gym.trajectory.segment_state_measured`), and :func:`can_switch` refuses S->R while
+the contact still slips.
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ from wag_gym.mechanics.linalg import gram, rmatvec, solve_small
 from wag_gym.mechanics.reference import segment_reference
 from wag_gym.modes import NONE, ROLL, SLIDE, ContactMode
 from wag_gym.task import MAX_STEPS, TaskParams
-from wag_gym.trajectory import nominal_pose, segment_state_bc
+from wag_gym.trajectory import nominal_pose, segment_state_measured
 
 __all__ = [
     "SolverSettings",
@@ -192,9 +194,10 @@ class ContactEvent:
 
 @dataclass(frozen=True, eq=False)
 class SegmentPolynomial:
-    """The object's trajectory on a segment: from ``q_a`` (velocity ``v_a``) at ``t_a`` to
-    ``q_b`` (``v_b``) at ``t_b`` (eq. 29-30 when both velocities vanish; the quintic Hermite of
-    :func:`~wag_gym.trajectory.segment_state_bc` otherwise)."""
+    """The object's trajectory on a segment: from ``q_a`` (velocity ``v_a``, acceleration
+    ``a_a``) at ``t_a`` to ``q_b`` (``v_b``, zero acceleration) at ``t_b`` (eq. 29-30 when the
+    velocities and ``a_a`` vanish; the quintic Hermite of
+    :func:`~wag_gym.trajectory.segment_state_measured` otherwise)."""
 
     t_a: float
     t_b: float
@@ -202,10 +205,13 @@ class SegmentPolynomial:
     q_b: np.ndarray
     v_a: np.ndarray
     v_b: np.ndarray
+    a_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def state(self, t: float):
         """``(q, q_dot, q_ddot)`` at ``t``."""
-        return segment_state_bc(self.q_a, self.q_b, self.v_a, self.v_b, self.t_a, self.t_b, t)
+        return segment_state_measured(
+            self.q_a, self.q_b, self.v_a, self.v_b, self.a_a, self.t_a, self.t_b, t
+        )
 
 
 _ARRAYS = (
@@ -473,6 +479,7 @@ def solve_segment(
     t_b: float | None = None,
     v_start: np.ndarray | None = None,
     v_end: np.ndarray | None = None,
+    a_start: np.ndarray | None = None,
     null_motion: float = 0.0,
     on_event: str = "join",
     touch: bool = False,
@@ -482,7 +489,9 @@ def solve_segment(
     The object follows the segment polynomial on ``[t_a, t_b]`` (default ``[t_start, t_end]``)
     from ``q_start`` to ``q_end``: the rest-to-rest quintic of eq. 29-30, or with ``v_start``/
     ``v_end`` the quintic Hermite with those end velocities (switching on the move,
-    :func:`~wag_gym.trajectory.segment_state_bc`). The hand is solved over ``[t_start, t_end]``,
+    :func:`~wag_gym.trajectory.segment_state_bc`), and with ``a_start`` also that acceleration at
+    ``t_a`` (a measured start, the closed loop: :func:`~wag_gym.trajectory.segment_state_measured`,
+    docs/modeling.md §6). The hand is solved over ``[t_start, t_end]``,
     a part of ``[t_a, t_b]``: with ``t_start > t_a`` a segment that a touch stopped
     (``on_event="stop"``) continues the same object trajectory from a moving state.
 
@@ -506,6 +515,10 @@ def solve_segment(
             (default ``t_start`` and ``t_end``).
         v_start, v_end: Object velocities at ``t_a`` and ``t_b``, shape (3,) (default zero:
             rest to rest, eq. 30, by the same arithmetic as today).
+        a_start: Object acceleration at ``t_a``, shape (3,) (default zero, bit for bit today's
+            segments): with ``q_start`` and ``v_start`` a measured state, which the segment
+            rejoins ``q_end`` from; the contact rows' gap and slip at such a state are closed by
+            the Baumgarte stabilisation (``settings.baumgarte``; docs/modeling.md §5).
         null_motion: The redundancy decision, dimensionless in ``[-1, 1]``: the null-space
             joint velocity of a mode with a one-dimensional null space of ``J_A`` (RS, 3S) is
             damped (rate ``settings.null_damping``) toward ``null_motion * NULL_SPEED * n`` with
@@ -555,9 +568,10 @@ def solve_segment(
     )
     va = np.zeros(3) if v_start is None else check_state("v_start", v_start, 3)
     vb = np.zeros(3) if v_end is None else check_state("v_end", v_end, 3)
+    aa = np.zeros(3) if a_start is None else check_state("a_start", a_start, 3)
     jump = 0.0
     if touch:
-        q0, qd0, _ = segment_state_bc(qa, qb, va, vb, ta, tb, t_start)
+        q0, qd0, _ = segment_state_measured(qa, qb, va, vb, aa, ta, tb, t_start)
         theta_dot, jump = inelastic_touch(task, mode, q0, qd0, theta, theta_dot)
     n_steps = max(2, int(round((t_end - t_start) / task.dt)))
     if n_steps > MAX_STEPS:
@@ -580,6 +594,7 @@ def solve_segment(
         t_end,
         va,
         vb,
+        aa,
         null_motion * NULL_SPEED,
         on_event == "stop",
     )
@@ -599,7 +614,7 @@ def solve_segment(
         result = run(False)
     result.start_jumps = [jump]
     result.null_motions = [null_motion]
-    result.polynomials = [SegmentPolynomial(ta, tb, qa, qb, va, vb)]
+    result.polynomials = [SegmentPolynomial(ta, tb, qa, qb, va, vb, aa)]
     return result
 
 
@@ -651,6 +666,7 @@ def continue_segment(
         t_b=poly.t_b,
         v_start=poly.v_a,
         v_end=poly.v_b,
+        a_start=poly.a_a,
         null_motion=null_motion,
         on_event=on_event,
         touch=True,

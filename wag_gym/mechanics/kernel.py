@@ -46,7 +46,7 @@ from wag_gym.mechanics.instant import (
 from wag_gym.mechanics.linalg import gram, matvec, rmatvec, solve_small
 from wag_gym.modes import NONE, ROLL, SLIDE
 from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
-from wag_gym.trajectory import segment_state_bc
+from wag_gym.trajectory import segment_state_measured
 
 # Failure codes beyond the paper's equation numbers (22-28), as plain ints for the kernels.
 FAIL_QP = int(FailureCode.QP_INFEASIBLE)
@@ -93,12 +93,12 @@ def force_failure_code(status, rank_code):
 def _rk4_step(p, codes, traj, t, h, theta, thetad, a1, C, settings, null_speed):
     """One classical RK4 step of (theta, theta_dot); ``a1`` is theta_dd at the step's start.
 
-    ``traj = (q_a, q_b, v_a, v_b, t_a, t_b)`` is the segment polynomial
-    (:func:`~wag_gym.trajectory.segment_state_bc`).
+    ``traj = (q_a, q_b, v_a, v_b, a_a, t_a, t_b)`` is the segment polynomial
+    (:func:`~wag_gym.trajectory.segment_state_measured`).
     """
-    q_a, q_b, v_a, v_b, t_a, t_b = traj
+    q_a, q_b, v_a, v_b, a_a, t_a, t_b = traj
     hh = 0.5 * h
-    q2, qd2, qdd2 = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + hh)
+    q2, qd2, qdd2 = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t + hh)
     th2 = np.empty(4)
     thd2 = np.empty(4)
     for j in range(4):
@@ -111,7 +111,7 @@ def _rk4_step(p, codes, traj, t, h, theta, thetad, a1, C, settings, null_speed):
         th3[j] = theta[j] + hh * thd2[j]
         thd3[j] = thetad[j] + hh * a2[j]
     a3, ok3 = joint_acceleration(p, codes, q2, qd2, qdd2, th3, thd3, C, settings, null_speed)
-    q4, qd4, qdd4 = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + h)
+    q4, qd4, qdd4 = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t + h)
     th4 = np.empty(4)
     thd4 = np.empty(4)
     for j in range(4):
@@ -143,13 +143,16 @@ def segment_kernel(
     t_to,
     v_a,
     v_b,
+    a_a,
     null_speed,
     stop_on_event,
 ):
     """Solve the inverse problem on one segment; see ``inverse.solve_segment``.
 
-    The object follows the segment polynomial from ``q_a`` (velocity ``v_a``) at ``t_a`` to
-    ``q_b`` (``v_b``) at ``t_b`` (eq. 29-30 when both velocities vanish); the hand is solved over
+    The object follows the segment polynomial from ``q_a`` (velocity ``v_a``, acceleration
+    ``a_a``) at ``t_a`` to ``q_b`` (``v_b``, at rest in acceleration) at ``t_b`` (eq. 29-30 when
+    the velocities and ``a_a`` vanish; :func:`~wag_gym.trajectory.segment_state_measured`); the
+    hand is solved over
     ``[t_from, t_to]`` within it, from ``theta0, thetad0`` at ``t_from``, in ``n_steps`` steps.
     ``null_speed`` [rad/s] is the null-space target of eq. 33 (``instant.joint_acceleration``).
     With ``stop_on_event`` a touch ends the segment: the touch instant is the last one, with
@@ -163,7 +166,7 @@ def segment_kernel(
     """
     n_all = n_steps + 1
     h = (t_to - t_from) / n_steps
-    traj = (q_a, q_b, v_a, v_b, t_a, t_b)
+    traj = (q_a, q_b, v_a, v_b, a_a, t_a, t_b)
     T = np.zeros(n_all)
     Q = np.zeros((n_all, 3))
     QD = np.zeros((n_all, 3))
@@ -201,7 +204,7 @@ def segment_kernel(
     if code != 0:  # record the state at t_from only, so that callers always get one instant
         fail[0], fail[1], fail[2] = code, t_from, -1
         T[0] = t_from
-        Q[0], QD[0], QDD[0] = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t_from)
+        Q[0], QD[0], QDD[0] = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t_from)
         TH[0] = theta
         THD[0] = thetad
         MODES[0] = codes
@@ -209,12 +212,12 @@ def segment_kernel(
         n_loop = 0
     for i in range(n_loop):
         t = t_from + i * h
-        q, qd, qdd = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t)
+        q, qd, qdd = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t)
         thdd, ok = joint_acceleration(p, codes, q, qd, qdd, theta, thetad, C, settings, null_speed)
         Ma, ga = hand_dynamics(p, theta, thetad)
         # sliding directions (eq. 10) need J_A, G_A of the mode
         GA, JA, _, _, _ = constraint_rows(codes, C)
-        qdd_next = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t + h)[2]
+        qdd_next = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t + h)[2]
         for k in range(4):
             if codes[k] == SLIDE:
                 slip[k] = slip_direction(k, C, qdd, thdd, qdd_next, JA, GA, slip[k], settings)
@@ -283,7 +286,7 @@ def segment_kernel(
             break
         # contact events: a link not in contact touching the object joins the mode
         t1 = t + h
-        q1, qd1, _ = segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t1)
+        q1, qd1, _ = segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t1)
         free_gap[:] = np.nan
         for k in range(4):
             if codes[k] != NONE:

@@ -54,7 +54,7 @@ from wag_gym.mechanics.kernel import (
 )
 from wag_gym.modes import NONE, SLIDE
 from wag_gym.task import P_GX, P_GZ, P_IO, P_LEN, P_MO, P_MU
-from wag_gym.trajectory import segment_state_bc
+from wag_gym.trajectory import segment_state_measured
 
 __all__ = ["segment_reference"]
 
@@ -111,6 +111,7 @@ def segment_reference(
     t_to,
     v_a,
     v_b,
+    a_a,
     null_speed,
     stop_on_event,
     solver="daqp",
@@ -120,7 +121,7 @@ def segment_reference(
     h = (t_to - t_from) / n_steps
 
     def segment_state(q_a, q_b, t_a, t_b, t):
-        return segment_state_bc(q_a, q_b, v_a, v_b, t_a, t_b, t)
+        return segment_state_measured(q_a, q_b, v_a, v_b, a_a, t_a, t_b, t)
 
     rows = {
         k: np.zeros((n_all, w))

@@ -5,7 +5,9 @@ applied joint torque is
 
     tau = tau_plan(t_i) + K_p (theta_plan(t_i) - theta) + K_d (theta_dot_plan(t_i) - theta_dot),
 
-held for one step. Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
+held for one step (with :class:`TorqueNoise`, a mismatched plant's actuators apply
+``tau (1 + s_rel e_1) + s_abs e_2`` with ``e_1``, ``e_2`` standard normal per joint and step).
+Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
 link about its joint has an inertia of about ``m l^2 / 3 + I ~ 0.05 kg m^2`` (link 1 with the
 distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-55 rad/s (6-9 Hz,
 well above the plan's motion, well below the 1 kHz step: ``omega dt ~ 0.05``) and ``K_d`` a
@@ -32,7 +34,7 @@ from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
 from wag_gym.mechanics.inverse import PlanResult
 from wag_gym.sim.scene import GraspScene
 
-__all__ = ["ExecutionSettings", "ExecutionResult", "execute_plan"]
+__all__ = ["ExecutionSettings", "ExecutionResult", "TorqueNoise", "execute_plan"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,21 @@ class ExecutionSettings:
     lost_contact_steps: int = 3
     position_tolerance: float = 0.01
     angle_tolerance: float = np.radians(5.0)
+
+
+@dataclass
+class TorqueNoise:
+    """Actuator noise of a mismatched plant (:mod:`wag_gym.envs.mismatch`).
+
+    Attributes:
+        relative: Standard deviation relative to the commanded torque.
+        absolute: Standard deviation of the constant part [N m].
+        rng: The generator of the episode's noise (advanced by every executed step).
+    """
+
+    relative: float
+    absolute: float
+    rng: np.random.Generator
 
 
 @dataclass
@@ -107,7 +124,10 @@ class ExecutionResult:
 
 
 def execute_plan(
-    scene: GraspScene, plan: PlanResult, settings: ExecutionSettings | None = None
+    scene: GraspScene,
+    plan: PlanResult,
+    settings: ExecutionSettings | None = None,
+    noise: TorqueNoise | None = None,
 ) -> ExecutionResult:
     """Run ``plan`` (one or more segments, already computed by the model) in ``scene``.
 
@@ -119,6 +139,7 @@ def execute_plan(
         scene: The PyBullet scene, at the plan's start.
         plan: The model's plan (:func:`~wag_gym.mechanics.inverse.evaluate_plan` or a segment).
         settings: Gains and tolerances.
+        noise: The actuators' torque noise (None: the applied torque is the commanded one).
 
     Returns:
         The :class:`ExecutionResult`; it stops at the first failure.
@@ -149,6 +170,10 @@ def execute_plan(
     hand, obj, torque = scene.hand_id, scene.object_id, pybullet.TORQUE_CONTROL
     joints, obj_joints = [0, 1, 2, 3], [0, 1, 2]
     kp, kd = s.kp, s.kd
+    if noise is not None:  # drawn for every step up front: the loop stays plain Python
+        e = noise.rng.standard_normal((max(n - 1, 0), 8))
+        gain = (1.0 + noise.relative * e[:, :4]).tolist()
+        offset = (noise.absolute * e[:, 4:]).tolist()
     for j in range(n):
         i = idx[j]
         os_ = get_states(obj, obj_joints)
@@ -193,6 +218,8 @@ def execute_plan(
             break
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [fj[r] + kp * (rj[r] - hs[r][0]) + kd * (rdj[r] - hs[r][1]) for r in range(4)]
+        if noise is not None:
+            forces = [forces[r] * gain[j][r] + offset[j][r] for r in range(4)]
         applied.append(forces)
         motor(hand, joints, torque, forces=forces)
         sim_step()

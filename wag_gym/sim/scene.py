@@ -25,7 +25,8 @@ any number of the model. Conventions are those of :mod:`wag_gym.task`:
 * **Materials.** Bullet combines two bodies' coefficients by multiplying them, so the object's
   lateral friction is 1 and every finger link's is ``task.mu``: every finger-object pair has
   friction exactly ``mu``. Rolling and spinning friction and restitution are 0 everywhere, as are
-  joint damping and the multibodies' linear/angular damping (Bullet's default is 0.04); sleeping
+  the multibodies' linear/angular damping (Bullet's default is 0.04) and, unless the scene is
+  given ``joint_damping`` (a mismatched plant, :mod:`wag_gym.envs.mismatch`), the joints'; sleeping
   is disabled. The default velocity motors of all 7 joints are switched off (force 0); the
   fingers are torque controlled. Only finger-object contacts exist: the palm and the object's
   helper links have no collision shape and every hand-hand pair (self collision) is filtered out.
@@ -273,18 +274,26 @@ class GraspScene:
     Args:
         task: Task parameters; the only source of numbers.
         render: Connect with ``pybullet.GUI`` instead of ``pybullet.DIRECT``.
+        joint_damping: Viscous damping of the four finger joints [N m s/rad], Bullet's
+            ``jointDamping`` (default 0: the model has none).
 
     Raises:
-        ValueError: if ``task.dt`` exceeds :data:`MAX_DT`, ``task.link_radius`` is 0 or the
+        ValueError: if ``task.dt`` exceeds :data:`MAX_DT`, ``task.link_radius`` is 0, the
             ellipse is so elongated that its smallest radius of curvature is below
-            :data:`HULL_MARGIN`.
+            :data:`HULL_MARGIN`, or ``joint_damping`` is not four finite numbers >= 0.
     """
 
     N_JOINTS = 4
     OBJECT_LINK = 2  # PyBullet link index of the ellipse in the object multibody
 
-    def __init__(self, task: TaskParams, render: bool = False):
+    def __init__(self, task: TaskParams, render: bool = False, joint_damping=None):
         self._bc = None
+        damping = np.zeros(4)
+        if joint_damping is not None:
+            damping = self._vec("joint_damping", joint_damping, 4)
+        if np.any(damping < 0.0):
+            raise ValueError(f"joint_damping must be >= 0 [N m s/rad], got {joint_damping!r}")
+        self.joint_damping = tuple(float(v) for v in damping)
         if task.dt > MAX_DT:
             raise ValueError(
                 f"task.dt = {task.dt} s is longer than the scene's {MAX_DT} s physics step "
@@ -374,7 +383,8 @@ class GraspScene:
                     restitution=0.0,
                 )
                 if k >= 0:
-                    c.changeDynamics(body, k, jointDamping=0.0)
+                    damping = self.joint_damping[k] if body == self.hand_id else 0.0
+                    c.changeDynamics(body, k, jointDamping=damping)
                 info = c.getDynamicsInfo(body, k)
                 if info[1] != mu or info[5] != 0.0 or info[6] != 0.0 or info[7] != 0.0:
                     raise RuntimeError(f"PyBullet did not take the materials of link {k}: {info}")
