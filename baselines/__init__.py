@@ -4,8 +4,8 @@
   with random switching times (eq. 29-30) and selection of the cheapest sequence (eq. 31);
 - :class:`~baselines.graph.TransitionGraph`: the contact-mode transition graph it builds;
 - :mod:`baselines.policies`: the comparison baselines (random, fixed, greedy, planner,
-  exhaustive) as :class:`~wag_gym.evaluation.policy.Policy` objects over the same environment,
-  measured by the one harness (:mod:`wag_gym.evaluation.harness`).
+  exhaustive, receding horizon) as :class:`~wag_gym.evaluation.policy.Policy` objects over the
+  same environment, measured by the one harness (:mod:`wag_gym.evaluation.harness`).
 """
 
 from baselines.graph import Edge, Subgoal, TransitionGraph
@@ -18,6 +18,7 @@ from baselines.policies import (
     GreedyPolicy,
     PlannerPolicy,
     RandomPolicy,
+    RecedingHorizonPolicy,
     exhaustive_search,
     make_policy,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "Edge",
     "POLICY_KINDS",
     "RandomPolicy",
+    "RecedingHorizonPolicy",
     "FixedPolicy",
     "GreedyPolicy",
     "PlannerPolicy",

@@ -20,7 +20,14 @@ name           what it does
                section 4.2) run once at reset, then its modes and switching times replayed.
 ``exhaustive`` every mode sequence with switching times on a time grid (branch and bound), the
                cheapest replayed: the best-known cost on that grid, the reference.
+``receding``   receding horizon: at every decision the randomized planner on the env's
+               decisions (:func:`baselines.search.decision_planner`) from the env's current
+               state (in closed loop the measured one), and only its first decision executed.
 =============  ===============================================================================
+
+``planner`` and ``exhaustive`` are open loop: they plan once at reset and replay, whatever the
+world does (with ``feedback="closed"`` the env still starts each segment from the measured
+state, but the decisions are the plan's). ``receding`` closes the loop over the decisions.
 
 On an environment with further decisions (:func:`extended_decisions`: ``event_rule="decide"``,
 ``redundancy`` or ``switch_on_move``) ``planner`` and ``exhaustive`` search the env's own
@@ -71,6 +78,7 @@ __all__ = [
     "PlannerPolicy",
     "ExhaustivePolicy",
     "ExhaustiveResult",
+    "RecedingHorizonPolicy",
     "exhaustive_search",
     "all_rolling",
     "answer_touch",
@@ -660,6 +668,76 @@ class ExhaustivePolicy(_ReplayPolicy):
         self.planned_cost = self.result.cost if self.result.found else None
 
 
+class RecedingHorizonPolicy(Policy):
+    """The randomized planner re-planning from the current state at every decision.
+
+    At every decision :func:`baselines.search.decision_planner` (the paper's randomized planner,
+    section 4.2, on the env's own decisions) plans from the env's current state to ``t_goal`` on
+    :meth:`~wag_gym.envs.WholeArmGraspEnv.planning_copy`, and only the plan's first decision is
+    executed: receding horizon. With ``feedback="closed"`` the state is the one PyBullet
+    measured, so the plan answers what the world did (model-plant mismatch included); with the
+    open loop it is the model's. Each plan is a function of ``seed`` and the state. When a plan
+    finds nothing, the next decision of the last plan found is executed (the open-loop
+    continuation); when that is used up, all-rolling (else the first allowed mode) to
+    ``t_goal``, or at a stopping touch the join rule's mode (:func:`answer_touch`).
+
+    Args:
+        it_max: Generations of subgoals of each plan (the paper's ``it_max``).
+        seed: The planner's seed at every decision.
+        null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
+        retries: Redraws of a switching time with no feasible mode (``decision_planner``).
+        max_frontier: Subgoals expanded per step at most (``decision_planner``).
+
+    Attributes:
+        results: The :class:`~baselines.search.DecisionPlan` of every decision of the episode.
+    """
+
+    name = "receding"
+
+    def __init__(
+        self,
+        it_max: int = 10,
+        seed: int = 0,
+        null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
+        retries: int = 20,
+        max_frontier: int | None = 16,
+    ) -> None:
+        super().__init__()
+        self.it_max = _check_int("it_max", it_max, 1)
+        self.seed = _check_int("seed", seed, 0)
+        self.null_levels = tuple(float(v) for v in null_levels)
+        self.retries = _check_int("retries", retries, 0)
+        self.max_frontier = (
+            None if max_frontier is None else _check_int("max_frontier", max_frontier, 1)
+        )
+        self.results: list = []
+
+    def reset(self, env) -> None:
+        self.results = []
+        self._tail: list[NativeAction] = []
+        self.n_evaluations = 0
+        self.planned_cost = None
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        from baselines.search import decision_planner
+
+        plan = decision_planner(
+            env, self.it_max, self.seed, self.null_levels, self.retries, self.max_frontier
+        )
+        self.results.append(plan)
+        self.n_evaluations += plan.n_evaluations
+        if plan.found:
+            if self.planned_cost is None:
+                self.planned_cost = plan.cost  # what the first plan expected for the episode
+            self._tail = list(plan.actions[1:])
+            return plan.actions[0]
+        if self._tail:
+            return self._tail.pop(0)
+        if env.continuing:
+            return answer_touch(env)
+        return native_action(env, _rolling_or_first(env), env.task.t_goal)
+
+
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).
 POLICY_KINDS: dict[str, Callable[..., Policy]] = {
     "random": RandomPolicy,
@@ -667,6 +745,7 @@ POLICY_KINDS: dict[str, Callable[..., Policy]] = {
     "greedy": GreedyPolicy,
     "planner": PlannerPolicy,
     "exhaustive": ExhaustivePolicy,
+    "receding": RecedingHorizonPolicy,
 }
 
 
@@ -674,7 +753,8 @@ def make_policy(kind: str, name: str | None = None, **params) -> Policy:
     """Build a baseline by kind (:data:`POLICY_KINDS`) with its parameters.
 
     Args:
-        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``.
+        kind: One of ``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``,
+            ``receding``.
         name: Name shown in tables (default the kind).
         **params: Constructor arguments of the policy class.
 

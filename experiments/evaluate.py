@@ -6,9 +6,9 @@
 
 ``--policy`` is a training run's directory (``python -m agents.train`` output: ``model.zip``,
 ``config.yaml``), or one of the baseline kinds of :data:`baselines.policies.POLICY_KINDS`
-(``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``). Tasks: the default (paper's)
-task once by default; ``--episodes K`` runs tasks 0..K-1 of the randomized family, ``--seeds``
-the given task seeds. Every policy acts on the native environment through
+(``random``, ``fixed``, ``greedy``, ``planner``, ``exhaustive``, ``receding``). Tasks: the
+default (paper's) task once by default; ``--episodes K`` runs tasks 0..K-1 of the randomized
+family, ``--seeds`` the given task seeds. Every policy acts on the native environment through
 :func:`wag_gym.evaluation.harness.evaluate` (a trained agent decodes its own encoding), so
 ``--env-id`` may name any registered id: it only sets the env's arguments (the task family of a
 random id). The harness measures the executed raw torque cost (eq. 31), success, the mode
@@ -27,7 +27,7 @@ from wag_gym.cli import ArgumentParser, UsageError, report, writable_dir
 
 __all__ = ["load_policy", "main"]
 
-BASELINE_KINDS = ("random", "fixed", "greedy", "planner", "exhaustive")
+BASELINE_KINDS = ("random", "fixed", "greedy", "planner", "exhaustive", "receding")
 
 
 def load_policy(spec: str, policy_seed: int = 0):
@@ -42,7 +42,7 @@ def load_policy(spec: str, policy_seed: int = 0):
     if spec in BASELINE_KINDS:
         from baselines.policies import make_policy
 
-        params = {"seed": policy_seed} if spec in ("random", "planner") else {}
+        params = {"seed": policy_seed} if spec in ("random", "planner", "receding") else {}
         return make_policy(spec, **params), "WholeArmGrasp-v0"
     path = Path(spec)
     if path.suffix == ".zip":

@@ -22,6 +22,9 @@ policies:
   - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2, 3, 4]}
   - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2, 3, 4]}
   - {name: exhaustive, kind: exhaustive, params: {grid: 0.25}}
+  # receding horizon: the planner re-plans from PyBullet's measured state at every decision
+  # (the closed loop, feedback: closed) and executes only its first decision
+  - {name: receding-10, kind: receding, params: {it_max: 10}, env_kwargs: {feedback: closed}}
   # The shipped agents, one per trainable env variant: the best algorithm and seed of the
   # training profile (experiments/configs/training_profile.yaml) on that variant, acting on
   # WholeArmGrasp-v0 through their own encoding (wag_gym.evaluation.sb3.SB3Policy).
@@ -47,6 +50,7 @@ quick:
   max_seeds: 1
   kind_params:
     planner: {it_max: 1}
+    receding: {it_max: 1}
     exhaustive: {grid: 0.5}
     greedy: {grid: 0.5, horizons: [1]}
   figures:

@@ -23,6 +23,8 @@ policies:
   - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2]}
   - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2]}
   - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000}}
+  # receding horizon on PyBullet's measured state (the closed loop): re-plans at every decision
+  - {name: receding-10, kind: receding, params: {it_max: 10}, env_kwargs: {feedback: closed}}
   # the shipped agent of the tier (python -m agents.train --algo maskable_ppo --env-id
   # WholeArmGraspDexterousDiscrete-v0 --timesteps 30000 --n-envs 2 --seed 0, then
   # python -m agents.ship on the run), acting through its Discrete(240) encoding
@@ -41,6 +43,7 @@ quick:
   max_seeds: 1
   kind_params:
     planner: {it_max: 1}
+    receding: {it_max: 1}
     exhaustive: {grid: 0.5, max_evaluations: 300}
     greedy: {grid: 0.5, horizons: [1]}
   figures:

@@ -22,7 +22,14 @@ What is measured (per episode):
   ``policy.act``: the policy's computing time per task, the environment's own stepping excluded;
   ``episode_time`` is the whole episode including the environment;
 * ``n_evaluations`` and ``policy_planned_cost``: the policy's ``n_evaluations`` and
-  ``planned_cost`` attributes when it has them (None otherwise).
+  ``planned_cost`` attributes when it has them (None otherwise);
+* ``goal_error_mm`` / ``goal_error_deg``: the distance of the measured final object pose from
+  the goal pose (position [mm], angle [deg]), whether or not the episode succeeded;
+* ``max_start_gap`` / ``max_start_slip``: the largest ``info["start_gap"]`` [m] and
+  ``info["start_slip"]`` [m/s] over the episode's decisions (the residuals the closed loop's
+  measured states leave to the constraint stabilisation);
+* ``env_seed``: the ``reset(seed=...)`` of the episode (``env_seeds`` of :func:`evaluate`: the
+  mismatch draw of a ``mismatch`` env), None when the env was not seeded.
 """
 
 from __future__ import annotations
@@ -76,6 +83,11 @@ class EpisodeRecord:
         policy_planned_cost: The model cost the policy expected, if it reports it.
         policy_seed: The policy's ``seed`` attribute, if any.
         final_t: The environment's time at the end of the episode [s].
+        env_seed: The episode's ``reset(seed=...)``, None when not seeded.
+        goal_error_mm: Distance of the final measured object position from the goal [mm].
+        goal_error_deg: Its angle error [deg] (absolute).
+        max_start_gap: Largest ``info["start_gap"]`` over the steps [m].
+        max_start_slip: Largest ``info["start_slip"]`` over the steps [m/s].
     """
 
     policy: str
@@ -97,6 +109,11 @@ class EpisodeRecord:
     policy_planned_cost: float | None = None
     policy_seed: int | None = None
     final_t: float = 0.0
+    env_seed: int | None = None
+    goal_error_mm: float = 0.0
+    goal_error_deg: float = 0.0
+    max_start_gap: float = 0.0
+    max_start_slip: float = 0.0
 
     def as_dict(self) -> dict:
         """A JSON-serialisable dict of the fields."""
@@ -151,8 +168,9 @@ def evaluate(
     physics: str = "pybullet",
     env_kwargs: dict | None = None,
     on_episode: Callable[[gym.Env, EpisodeRecord], None] | None = None,
+    env_seeds: Sequence[int] | None = None,
 ) -> list[EpisodeRecord]:
-    """Run ``policy`` for one episode per task and record each episode.
+    """Run ``policy`` for one episode per task (and env seed) and record each episode.
 
     Args:
         policy: Any object with ``reset(env)`` and ``act(obs, env) -> action`` (``env`` is the
@@ -168,38 +186,54 @@ def evaluate(
         env_kwargs: Further keyword arguments of ``gym.make`` for an id.
         on_episode: Called as ``on_episode(env, record)`` after each episode, before the next
             reset (e.g. to export the trajectory or draw figures).
+        env_seeds: None for one unseeded episode per task (``reset(seed=None)``); else one
+            episode per task and seed, ``reset(seed=s)`` (e.g. the mismatch draws of a
+            ``mismatch`` env), the seeds inner.
 
     Returns:
-        One :class:`EpisodeRecord` per task, in order.
+        One :class:`EpisodeRecord` per task (and env seed), in order.
 
     Raises:
-        ValueError: for a bad id, physics or task seed.
+        ValueError: for a bad id, physics, task seed or env seed.
         RuntimeError: if an episode does not terminate within ``max_decisions`` steps.
     """
     seeds = _check_seeds(task_seeds)
+    resets = [None] if env_seeds is None else _check_env_seeds(env_seeds)
     env, owned = _make_env(env, physics, env_kwargs)
     records = []
     try:
         for seed in seeds:
-            records.append(_episode(policy, env, seed))
-            if on_episode is not None:
-                on_episode(env, records[-1])
+            for env_seed in resets:
+                records.append(_episode(policy, env, seed, env_seed))
+                if on_episode is not None:
+                    on_episode(env, records[-1])
     finally:
         if owned:
             env.close()
     return records
 
 
-def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
+def _check_env_seeds(env_seeds) -> list[int]:
+    if isinstance(env_seeds, (str, bytes)) or not isinstance(env_seeds, Iterable):
+        raise ValueError(f"env_seeds must be None or a sequence of integers, got {env_seeds!r}")
+    out = list(env_seeds)
+    if not out or any(
+        isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0 for s in out
+    ):
+        raise ValueError(f"env_seeds must be a non-empty sequence of integers >= 0, got {out!r}")
+    return [int(s) for s in out]
+
+
+def _episode(policy, env: gym.Env, seed: int | None, env_seed: int | None = None) -> EpisodeRecord:
     base = env.unwrapped
     start = time.perf_counter()
     options = {"task_family": "default"} if seed is None else {"task_seed": seed}
-    obs, info = base.reset(options=options)
+    obs, info = base.reset(seed=env_seed, options=options)
     t0 = time.perf_counter()
     policy.reset(base)
     decision = time.perf_counter() - t0
     modes, end_modes, ends = [], [], []
-    cost = planned = 0.0
+    cost = planned = gap = slip = 0.0
     done = False
     while not done:
         if len(modes) > base.max_decisions:
@@ -217,7 +251,10 @@ def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
         planned += float(info["planned_cost"])
         end_modes.append(str(info["mode"]))
         ends.append(float(info["switch_time"]))
+        gap = max(gap, float(info.get("start_gap", 0.0)))
+        slip = max(slip, float(info.get("start_slip", 0.0)))
     T = base.task.t_goal
+    err = np.asarray(base.task.q_goal, dtype=float) - np.asarray(base.q_measured, dtype=float)
     return EpisodeRecord(
         policy=str(getattr(policy, "name", type(policy).__name__)),
         task=task_label(seed),
@@ -238,6 +275,11 @@ def _episode(policy, env: gym.Env, seed: int | None) -> EpisodeRecord:
         policy_planned_cost=_optional(getattr(policy, "planned_cost", None), float),
         policy_seed=_optional(getattr(policy, "seed", None), int),
         final_t=float(base.t),
+        env_seed=env_seed,
+        goal_error_mm=1e3 * float(np.hypot(err[0], err[1])),
+        goal_error_deg=math.degrees(abs(float(err[2]))),
+        max_start_gap=gap,
+        max_start_slip=slip,
     )
 
 
@@ -264,7 +306,9 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict:
         successful episodes (None without any); ``planned_cost_mean`` likewise;
         ``wall_time_mean`` / ``wall_time_std`` of the decision time per task (all episodes);
         ``episode_time_mean``; ``evaluations_mean`` (None when no record reports them);
-        ``policies`` and ``physics`` (the distinct values).
+        ``goal_error_mm_mean`` / ``goal_error_deg_mean`` over the successful episodes (None
+        without any); ``start_gap_max`` / ``start_slip_max`` over all episodes; ``policies``
+        and ``physics`` (the distinct values).
 
     Raises:
         ValueError: for no records.
@@ -277,6 +321,8 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict:
     wall_mean, wall_std = _stats([r.decision_time for r in records])
     episode_mean, _ = _stats([r.episode_time for r in records])
     evals = [r.n_evaluations for r in records if r.n_evaluations is not None]
+    goal_mm, _ = _stats([r.goal_error_mm for r in ok])
+    goal_deg, _ = _stats([r.goal_error_deg for r in ok])
     return {
         "policies": sorted({r.policy for r in records}),
         "physics": sorted({r.physics for r in records}),
@@ -292,6 +338,10 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict:
         "wall_time_std": wall_std,
         "episode_time_mean": episode_mean,
         "evaluations_mean": float(np.mean(evals)) if evals else None,
+        "goal_error_mm_mean": goal_mm,
+        "goal_error_deg_mean": goal_deg,
+        "start_gap_max": max(r.max_start_gap for r in records),
+        "start_slip_max": max(r.max_start_slip for r in records),
     }
 
 
