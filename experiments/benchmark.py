@@ -26,6 +26,12 @@ learning curves into ``--curves-out``, the best agent of each variant copied int
 ``--pretrained-dir``), then runs the benchmark on the agents it trained. ``--quick`` applies the
 configs' ``quick`` overlays (two tasks, one seed per policy, tiny budgets) for the tests. Bad
 arguments print one line and exit with status 2.
+
+A config may also give ``env_seeds`` (one episode per task and seed, ``reset(seed=s)``: the
+model-plant draws of a ``mismatch`` env) and, per policy entry, ``env_kwargs`` merged over the
+config's (e.g. ``{feedback: closed}`` for a closed-loop row beside the open-loop ones).
+:func:`normalize_config` and :func:`evaluate_entries` are the pieces other pipelines reuse
+(:mod:`experiments.closed_loop`).
 """
 
 from __future__ import annotations
@@ -38,7 +44,19 @@ from pathlib import Path
 from experiments import CONFIG_DIR
 from wag_gym.cli import ArgumentParser
 
-__all__ = ["DEFAULT_CONFIG", "TABLE_COLUMNS", "load_benchmark_config", "run", "main"]
+__all__ = [
+    "DEFAULT_CONFIG",
+    "TABLE_COLUMNS",
+    "CONFIG_KEYS",
+    "load_benchmark_config",
+    "normalize_config",
+    "evaluate_entries",
+    "episode_units",
+    "summary_table",
+    "describe_entry",
+    "run",
+    "main",
+]
 
 DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
 
@@ -53,6 +71,7 @@ CONFIG_KEYS = (
     "figures",
     "max_seeds",
     "kind_params",
+    "env_seeds",
 )
 
 #: Columns of ``table.csv``.
@@ -94,6 +113,19 @@ def _seeds_spec(spec, where: str) -> list[int]:
     )
 
 
+def _family(env_id: str) -> str:
+    """What a task seed names on ``env_id``: ``"tier"`` (the dexterous tier) or ``"random"``."""
+    import gymnasium as gym
+
+    import wag_gym  # noqa: F401  (registers the ids)
+
+    try:
+        family = gym.spec(env_id).kwargs.get("task_family", "default")
+    except gym.error.Error:  # an unknown id: the harness names it when it runs
+        family = "default"
+    return "tier" if family == "dexterous" else "random"
+
+
 def load_benchmark_config(
     path: str | Path = DEFAULT_CONFIG, quick: bool = False, pretrained_dir: str | Path | None = None
 ) -> dict:
@@ -107,24 +139,53 @@ def load_benchmark_config(
 
     Returns:
         The config with ``task_seeds`` expanded to a list and every policy entry normalised to
-        ``{name, kind, params, seeds}`` (``seeds`` None for a single run; ``kind_params`` and
-        ``max_seeds`` applied; an agent's ``params`` resolved to ``{"run": DIR}``).
+        ``{name, kind, params, seeds, env_kwargs}`` (``seeds`` None for a single run;
+        ``kind_params`` and ``max_seeds`` applied; an agent's ``params`` resolved to
+        ``{"run": DIR}``).
 
     Raises:
         UsageError: for a missing file, unknown keys or kinds, or malformed entries.
     """
-    from baselines.policies import POLICY_KINDS
-    from wag_gym.evaluation.config import UsageError, load_config
+    from wag_gym.evaluation.config import load_config
 
     cfg = load_config(path, CONFIG_KEYS, quick)
-    where = f"config {cfg['path']!r}"
+    return normalize_config(cfg, f"config {cfg['path']!r}", pretrained_dir)
+
+
+def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = None) -> dict:
+    """Validate and normalise a benchmark config mapping (see :func:`load_benchmark_config`).
+
+    Args:
+        cfg: The mapping (keys :data:`CONFIG_KEYS`; ``path`` and ``quick`` are kept).
+        where: How errors name it (``"config 'x.yaml'"``, or a section of another config).
+        pretrained_dir: Where the ``agent`` entries' ``pretrained`` ids live.
+
+    Returns:
+        The normalised config (``task_seeds`` a list, ``env_seeds`` a list or None, entries
+        ``{name, kind, params, seeds, env_kwargs}``).
+
+    Raises:
+        UsageError: for unknown keys or kinds, or malformed entries.
+    """
+    from baselines.policies import POLICY_KINDS
+    from wag_gym.evaluation.config import UsageError
+
+    cfg = dict(cfg)
+    unknown = set(cfg) - set(CONFIG_KEYS) - {"path", "quick"}
+    if unknown:
+        raise UsageError(f"{where}: unknown keys {sorted(unknown)}")
+    cfg.setdefault("quick", False)
     spec = cfg.get("task_seeds", [])
     cfg["task_seeds"] = _seeds_spec(spec, f"{where}: task_seeds")
-    kind = f"{spec} tier tasks" if isinstance(spec, str) else "random tasks"
-    cfg["task_set"] = f"{len(cfg['task_seeds'])} {kind}"
     cfg.setdefault("env", "WholeArmGrasp-v0")
+    kind = f"{spec} tier tasks" if isinstance(spec, str) else f"{_family(cfg['env'])} tasks"
+    cfg["task_set"] = f"{len(cfg['task_seeds'])} {kind}"
     cfg.setdefault("physics", "pybullet")
     cfg["env_kwargs"] = cfg.get("env_kwargs") or {}
+    if not isinstance(cfg["env_kwargs"], dict):
+        raise UsageError(f"{where}: env_kwargs must be a mapping, got {cfg['env_kwargs']!r}")
+    env_seeds = cfg.get("env_seeds")
+    cfg["env_seeds"] = None if env_seeds is None else _seeds_spec(env_seeds, f"{where}: env_seeds")
     kind_params = cfg.get("kind_params") or {}
     max_seeds = cfg.get("max_seeds")
     kinds = {*POLICY_KINDS, "agent"}
@@ -132,7 +193,7 @@ def load_benchmark_config(
     for e in cfg.get("policies") or []:
         if not isinstance(e, dict) or "kind" not in e:
             raise UsageError(f"{where}: a policy entry needs a 'kind', got {e!r}")
-        bad = set(e) - {"name", "kind", "params", "seeds"}
+        bad = set(e) - {"name", "kind", "params", "seeds", "env_kwargs"}
         if bad:
             raise UsageError(f"{where}: policy entry {e!r}: unknown keys {sorted(bad)}")
         if e["kind"] not in kinds:
@@ -150,7 +211,18 @@ def load_benchmark_config(
         params = {**(e.get("params") or {}), **(kind_params.get(e["kind"]) or {})}
         if e["kind"] == "agent":
             params = {"run": str(_agent_run(params, pretrained_dir, where))}
-        entries.append({"name": name, "kind": e["kind"], "params": params, "seeds": seeds})
+        env_kwargs = e.get("env_kwargs") or {}
+        if not isinstance(env_kwargs, dict):
+            raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
+        entries.append(
+            {
+                "name": name,
+                "kind": e["kind"],
+                "params": params,
+                "seeds": seeds,
+                "env_kwargs": env_kwargs,
+            }
+        )
     if not entries:
         raise UsageError(f"{where} lists no policies")
     cfg["policies"] = entries
@@ -185,6 +257,47 @@ def _policies(entry: dict):
         if seed is not None:
             params["seed"] = seed
         yield make_policy(entry["kind"], name=entry["name"], **params)
+
+
+def evaluate_entries(cfg: dict, on_episode=None) -> dict[str, list]:
+    """Run every policy entry of a normalised config through the harness.
+
+    Each entry runs on ``cfg["env"]`` with the config's ``env_kwargs`` and the entry's over
+    them, on the default task and ``cfg["task_seeds"]``, once per ``cfg["env_seeds"]`` when
+    given, once per policy seed.
+
+    Args:
+        cfg: A config of :func:`normalize_config`.
+        on_episode: Called as ``on_episode(entry, policy, env, record)`` after every episode.
+
+    Returns:
+        The :class:`~wag_gym.evaluation.harness.EpisodeRecord` lists by entry name.
+    """
+    from wag_gym.evaluation.harness import evaluate
+
+    tasks = [None, *cfg["task_seeds"]]
+    records: dict[str, list] = {}
+    for entry in cfg["policies"]:
+        records[entry["name"]] = []
+        for policy in _policies(entry):
+            records[entry["name"]] += evaluate(
+                policy,
+                cfg["env"],
+                tasks,
+                physics=cfg["physics"],
+                env_kwargs={**cfg["env_kwargs"], **entry["env_kwargs"]},
+                on_episode=None
+                if on_episode is None
+                else (lambda env, rec, e=entry, p=policy: on_episode(e, p, env, rec)),
+                env_seeds=cfg["env_seeds"],
+            )
+    return records
+
+
+def episode_units(cfg: dict) -> int:
+    """Episodes :func:`evaluate_entries` runs for ``cfg`` (for a progress bar)."""
+    per_task = (1 + len(cfg["task_seeds"])) * len(cfg["env_seeds"] or [None])
+    return per_task * sum(len(e["seeds"] or [None]) for e in cfg["policies"])
 
 
 def _ratios(records, ref: dict, field: str) -> list[float]:
@@ -240,7 +353,18 @@ def _figures(cfg: dict, out: Path) -> list[str]:
     return written
 
 
-def _table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
+def summary_table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
+    """The table's rows (:data:`TABLE_COLUMNS`) and the summaries by entry and task set.
+
+    Args:
+        cfg: A config of :func:`normalize_config`.
+        records: The records by entry name (:func:`evaluate_entries`).
+
+    Returns:
+        ``(rows, summary)``: ``summary[name][task_set]`` is
+        :func:`~wag_gym.evaluation.harness.summarize` of the records plus the cost ratios to
+        the reference, the entry's kind, params and seeds.
+    """
     import numpy as np
 
     from wag_gym.evaluation.harness import summarize
@@ -279,7 +403,7 @@ def _table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
     return rows, summary
 
 
-def _describe(entry: dict) -> str:
+def describe_entry(entry: dict) -> str:
     """What a policy entry is; for an agent: algorithm, training env id, seed and steps."""
     from wag_gym.evaluation.sb3 import read_run_config
 
@@ -293,6 +417,7 @@ def _describe(entry: dict) -> str:
         entry["kind"]
         + (f" {entry['params']}" if entry["params"] else "")
         + (f", seeds {entry['seeds']}" if entry["seeds"] is not None else "")
+        + (f", env {entry['env_kwargs']}" if entry.get("env_kwargs") else "")
     )
 
 
@@ -308,13 +433,15 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         + (" with the `quick` overlay" if cfg["quick"] else ""),
         f"- environment: `{cfg['env']}`, physics `{cfg['physics']}`; tasks: the default "
         f"(paper's) task and the env family's task seeds {cfg['task_seeds']} "
-        f"({cfg['task_set']})",
+        f"({cfg['task_set']})"
+        + (f", env seeds {cfg['env_seeds']} per task" if cfg["env_seeds"] else ""),
         f"- total run time: {meta['run_time']:.1f} s (policies {meta['policies_time']:.1f} s, "
         f"figures {meta['figures_time']:.1f} s)",
         "",
         "Cost: executed torque cost int tau^T tau dt (eq. 31) of the torques applied in "
         f"{cfg['physics']}, no failure penalty; mean and sample std over the successful episodes "
-        "(episodes = tasks x policy seeds). Planned: the model cost of the same segments. "
+        "(episodes = tasks x policy seeds x env seeds). Planned: the model cost of the same "
+        "segments. "
         f"Ratio: mean of cost / `{cfg.get('reference')}` cost over the episodes whose task both "
         "solved (n). Wall: decision time per task (policy reset + act: planning), the simulation "
         "excluded. Evaluations: inverse-problem solves (`solve_segment`) by the policy per task.",
@@ -343,7 +470,7 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         "Policies:",
         "",
     ]
-    lines += [f"- `{e['name']}`: {_describe(e)}" for e in cfg["policies"]]
+    lines += [f"- `{e['name']}`: {describe_entry(e)}" for e in cfg["policies"]]
     lines += [
         "",
         "Figures of the default task in `figures/`: `transition_graph_default.png` (fig. 10), "
@@ -378,35 +505,26 @@ def run(
 
     from experiments.provenance import file_sha256, machine_info, utc_now
     from wag_gym.cli import writable_dir
-    from wag_gym.evaluation.harness import evaluate, write_records_csv, write_summary_json
+    from wag_gym.evaluation.harness import write_records_csv, write_summary_json
 
     start = time.perf_counter()
     cfg = load_benchmark_config(config, quick, pretrained_dir)
     if physics is not None:
         cfg["physics"] = physics
     out = writable_dir(out)
-    tasks = [None, *cfg["task_seeds"]]
-    units = sum(len(e["seeds"] or [None]) for e in cfg["policies"]) * len(tasks)
-    records: dict[str, list] = {}
-    with tqdm(total=units, desc="benchmark", unit="episode", file=sys.stderr) as bar:
-        for entry in cfg["policies"]:
-            records[entry["name"]] = []
-            for policy in _policies(entry):
-                bar.set_postfix_str(f"{entry['name']} seed {getattr(policy, 'seed', '-')}")
-                records[entry["name"]] += evaluate(
-                    policy,
-                    cfg["env"],
-                    tasks,
-                    physics=cfg["physics"],
-                    env_kwargs=cfg["env_kwargs"],
-                    on_episode=lambda env, rec: bar.update(1),
-                )
+    with tqdm(total=episode_units(cfg), desc="benchmark", unit="episode", file=sys.stderr) as bar:
+
+        def tick(entry, policy, env, record) -> None:
+            bar.set_postfix_str(f"{entry['name']} seed {getattr(policy, 'seed', '-')}")
+            bar.update(1)
+
+        records = evaluate_entries(cfg, tick)
     policies_time = time.perf_counter() - start
     t0 = time.perf_counter()
     figures = _figures(cfg, out)
     figures_time = time.perf_counter() - t0
     write_records_csv([r for recs in records.values() for r in recs], out / "records.csv")
-    rows, summary = _table(cfg, records)
+    rows, summary = summary_table(cfg, records)
     meta = {
         "date": utc_now(),
         "machine": machine_info(),

@@ -11,6 +11,8 @@
   gravity; the panels draw ``+z`` downward so that gravity points down the page.
 * :func:`plot_forces` - joint torques (planned, optionally executed), contact forces with the
   friction bound ``mu f_N`` (eq. 4) and slip velocities (eq. 19) against time.
+* :func:`plot_planned_vs_executed` - planned against executed object trajectories of episodes
+  side by side (open loop against closed loop under the same model-plant mismatch).
 
 Link names: ``f1l1, f1l2, f2l1, f2l2`` (finger 1 at ``x = -palm/2``; links 0..3 of the
 canonical mode string).
@@ -46,6 +48,7 @@ __all__ = [
     "plot_forces",
     "episode_graph",
     "episode_figures",
+    "plot_planned_vs_executed",
 ]
 
 LINK_NAMES = ("f1l1", "f1l2", "f2l1", "f2l2")
@@ -534,3 +537,75 @@ def episode_figures(
             write_episode_csv(base, path)
             written.append(path)
     return written
+
+
+def plot_planned_vs_executed(
+    runs: Sequence[tuple[str, Sequence, str]],
+    path: str | Path,
+    title: str | None = None,
+) -> Path:
+    """Planned against executed object trajectories, one column per run.
+
+    Rows: the object pose ``x``, ``z`` [mm] and ``phi`` [deg] of every planned segment (dashed:
+    the model's plan, which in closed loop starts from the measured state) and of the PyBullet
+    execution (solid), and the distance between them [mm] (executed minus planned position),
+    against time; switching times are dotted vertical lines.
+
+    Args:
+        runs: ``(label, segments, outcome)`` per column: the episode's
+            :class:`~wag_gym.envs.whole_arm_grasp.Segment` list (plans with their executions)
+            and a line of text on how it ended.
+        path: Output PNG.
+        title: Figure title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: for no runs or a run without an executed segment.
+    """
+    if not runs:
+        raise ValueError("plot_planned_vs_executed needs at least one run")
+    fig, axes = plt.subplots(
+        4, len(runs), figsize=(6.5 * len(runs), 10), sharex=True, squeeze=False
+    )
+    scale = (1e3, 1e3, math.degrees(1.0))
+    names = ("x [mm]", "z [mm]", "\u03c6 [deg]")
+    for col, (label, segments, outcome) in enumerate(runs):
+        executed = [s for s in segments if s.execution is not None and len(s.execution.t)]
+        if not executed:
+            raise ValueError(f"run {label!r} has no executed segment to draw")
+        for n, seg in enumerate(executed):
+            plan, ex = seg.plan, seg.execution
+            for r in range(3):
+                ax = axes[r, col]
+                ax.plot(
+                    plan.t,
+                    scale[r] * plan.q[:, r],
+                    ls="--",
+                    lw=1.2,
+                    color="tab:blue",
+                    label="planned" if n == 0 else None,
+                )
+                ax.plot(
+                    ex.t,
+                    scale[r] * ex.q[:, r],
+                    lw=1.0,
+                    color="tab:red",
+                    label="executed" if n == 0 else None,
+                )
+            axes[3, col].plot(ex.t, 1e3 * ex.position_error, lw=1.0, color="tab:red")
+            for ax in axes[:, col]:
+                ax.axvline(float(plan.t[0]), color="0.5", ls=":", lw=0.8)
+        for r in range(3):
+            axes[r, col].set_ylabel(names[r])
+        axes[3, col].set_ylabel("|executed - planned| [mm]")
+        axes[3, col].set_xlabel("t [s]")
+        axes[0, col].set_title(f"{label}\n{outcome}", fontsize=9)
+        axes[0, col].legend(fontsize=8, loc="best")
+        for ax in axes[:, col]:
+            ax.grid(lw=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)

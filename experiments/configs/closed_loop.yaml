@@ -1,0 +1,71 @@
+# The closed loop under model-plant mismatch (python -m experiments.closed_loop, issue 10).
+#
+# Section `mismatch`: the dexterous tier's env in PyBullet with a plant drawn per episode
+# (WholeArmGraspDexterousMismatch-v0: feedback closed, mismatch on; wag_gym/envs/mismatch.py),
+# 3 mismatch draws (reset seeds) per task, on the default task and the tier's held-out split.
+# The zero-decision plan and the open-loop replays of the planner and exhaustive plans run with
+# `feedback: open` (today's execution); `-closed` rows execute the same decisions from the
+# measured state; the receding-horizon planner re-plans from the measured state at every
+# decision. Section `nominal`: the paper's task without mismatch, every policy open and closed
+# (the closed loop should reproduce today's open-loop execution: success and cost within 2 %).
+#
+# The full run is about 2.5 h on the 2-core machine (closed_loop_small.yaml is the committed
+# smaller run and reports the projection).
+
+sections:
+  mismatch:
+    title: Under model-plant mismatch (default task and the tier's held-out tasks)
+    env: WholeArmGraspDexterousMismatch-v0
+    physics: pybullet
+    task_seeds: held_out
+    env_seeds: [0, 1, 2]
+    policies:
+      - {name: fixed-4, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: open}}
+      - {name: fixed-4-closed, kind: fixed, params: {n_segments: 4}}
+      - {name: planner-10, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open}}
+      - {name: planner-10-closed, kind: planner, params: {it_max: 10, seed: 0}}
+      - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000}, env_kwargs: {feedback: open}}
+      - {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}}
+    reference: exhaustive
+  nominal:
+    title: Without mismatch (the default task), open against closed loop
+    env: WholeArmGrasp-v0
+    physics: pybullet
+    task_seeds: []
+    policies:
+      - {name: fixed-4, kind: fixed, params: {n_segments: 4}}
+      - {name: fixed-4-closed, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: closed}}
+      - {name: planner-10, kind: planner, params: {it_max: 10, seed: 0}}
+      - {name: planner-10-closed, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: closed}}
+      - {name: exhaustive, kind: exhaustive, params: {grid: 0.25}}
+      - {name: exhaustive-closed, kind: exhaustive, params: {grid: 0.25}, env_kwargs: {feedback: closed}}
+      - {name: receding-10-open, kind: receding, params: {it_max: 10, seed: 0}}
+      - {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: closed}}
+    reference: exhaustive
+
+# planned vs executed object trajectories, open loop against closed loop, same mismatch draw
+figure:
+  env: WholeArmGraspDexterousMismatch-v0
+  task_seed: null
+  env_seed: 1
+  open: {name: planner-10, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open}}
+  closed: {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}}
+
+# --quick: a tiny run for the tests
+quick:
+  sections:
+    mismatch:
+      task_seeds: []
+      env_seeds: [1]
+      kind_params:
+        planner: {it_max: 1}
+        receding: {it_max: 1}
+        exhaustive: {grid: 0.5, max_evaluations: 200}
+    nominal:
+      kind_params:
+        planner: {it_max: 1}
+        receding: {it_max: 1}
+        exhaustive: {grid: 0.5}
+  figure:
+    open: {params: {it_max: 1}}
+    closed: {params: {it_max: 1}}
