@@ -677,9 +677,11 @@ class RecedingHorizonPolicy(Policy):
     executed: receding horizon. With ``feedback="closed"`` the state is the one PyBullet
     measured, so the plan answers what the world did (model-plant mismatch included); with the
     open loop it is the model's. Each plan is a function of ``seed`` and the state. When a plan
-    finds nothing, the next decision of the last plan found is executed (the open-loop
-    continuation); when that is used up, all-rolling (else the first allowed mode) to
-    ``t_goal``, or at a stopping touch the join rule's mode (:func:`answer_touch`).
+    finds nothing, the next decision of the last plan found is executed if the env admits its
+    mode now (the open-loop continuation); else the current mode (all-rolling or the first
+    allowed mode if it is refused) is held for the shortest segment, ``min_segment``, and the
+    next decision re-plans from there; at a stopping touch the join rule's mode
+    (:func:`answer_touch`).
 
     Args:
         it_max: Generations of subgoals of each plan (the paper's ``it_max``).
@@ -731,11 +733,17 @@ class RecedingHorizonPolicy(Policy):
                 self.planned_cost = plan.cost  # what the first plan expected for the episode
             self._tail = list(plan.actions[1:])
             return plan.actions[0]
-        if self._tail:
-            return self._tail.pop(0)
+        if self._tail:  # the last plan's next decision, if the env admits its mode now
+            action = self._tail.pop(0)
+            if not env.mode_refusal(decode_mode(int(action[0]), env.contacts))[0]:
+                return action
+            self._tail = []
         if env.continuing:
             return answer_touch(env)
-        return native_action(env, _rolling_or_first(env), env.task.t_goal)
+        # hold the course for the shortest segment (the final-segment rule stretches it to
+        # t_goal near the end) and re-plan from where it leads
+        hold = env.mode if not env.mode_refusal(env.mode)[0] else _rolling_or_first(env)
+        return native_action(env, hold, env.t + env.min_segment)
 
 
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).

@@ -351,6 +351,7 @@ def test_closed_loop_configs(tmp_path):
     )
     assert small["sections"]["mismatch"]["policies"] == full["sections"]["mismatch"]["policies"]
     assert small["base_units"]["mismatch"] == 6 * 29 * 3 and full["base_units"] is None
+    assert len(small["sections"]["mismatch"]["task_seeds"]) == 5
     bad = tmp_path / "bad.yaml"
     bad.write_text("sections: {a: {policies: [{kind: fixed}]}}\nfigure: {env: X}\n")
     with pytest.raises(ValueError, match="'figure' must be a mapping with env, open and closed"):
