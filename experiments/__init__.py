@@ -6,6 +6,8 @@
 * :mod:`experiments.paper` - the reproduction of the paper's section 5 (``results/paper``);
 * :mod:`experiments.reachable_set` - which fraction of the wide task family each capability
   solves, and what stops the rest (``results/reachable_set``);
+* :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
+  model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
 * :mod:`experiments.figures` - the figures (transition graph, snapshots, forces);

@@ -28,7 +28,8 @@ configs' ``quick`` overlays (two tasks, one seed per policy, tiny budgets) for t
 arguments print one line and exit with status 2.
 
 A config may also give ``env_seeds`` (one episode per task and seed, ``reset(seed=s)``: the
-model-plant draws of a ``mismatch`` env) and, per policy entry, ``env_kwargs`` merged over the
+model-plant draws of a ``mismatch`` env; with ``env_seed_stride`` each task its own seeds,
+:func:`~wag_gym.evaluation.harness.evaluate`) and, per policy entry, ``env_kwargs`` merged over the
 config's (e.g. ``{feedback: closed}`` for a closed-loop row beside the open-loop ones).
 :func:`normalize_config` and :func:`evaluate_entries` are the pieces other pipelines reuse
 (:mod:`experiments.closed_loop`).
@@ -72,6 +73,7 @@ CONFIG_KEYS = (
     "max_seeds",
     "kind_params",
     "env_seeds",
+    "env_seed_stride",
 )
 
 #: Columns of ``table.csv``.
@@ -186,6 +188,15 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         raise UsageError(f"{where}: env_kwargs must be a mapping, got {cfg['env_kwargs']!r}")
     env_seeds = cfg.get("env_seeds")
     cfg["env_seeds"] = None if env_seeds is None else _seeds_spec(env_seeds, f"{where}: env_seeds")
+    stride = cfg.get("env_seed_stride")
+    if stride is not None and (
+        cfg["env_seeds"] is None
+        or isinstance(stride, bool)
+        or not isinstance(stride, int)
+        or stride < 1
+    ):
+        raise UsageError(f"{where}: env_seed_stride must be an integer >= 1 with env_seeds")
+    cfg["env_seed_stride"] = stride
     kind_params = cfg.get("kind_params") or {}
     max_seeds = cfg.get("max_seeds")
     kinds = {*POLICY_KINDS, "agent"}
@@ -290,6 +301,7 @@ def evaluate_entries(cfg: dict, on_episode=None) -> dict[str, list]:
                 if on_episode is None
                 else (lambda env, rec, e=entry, p=policy: on_episode(e, p, env, rec)),
                 env_seeds=cfg["env_seeds"],
+                env_seed_stride=cfg["env_seed_stride"],
             )
     return records
 
@@ -434,7 +446,8 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         f"- environment: `{cfg['env']}`, physics `{cfg['physics']}`; tasks: the default "
         f"(paper's) task and the env family's task seeds {cfg['task_seeds']} "
         f"({cfg['task_set']})"
-        + (f", env seeds {cfg['env_seeds']} per task" if cfg["env_seeds"] else ""),
+        + (f", env seeds {cfg['env_seeds']} per task" if cfg["env_seeds"] else "")
+        + (f" (task N: + {cfg['env_seed_stride']} (N + 1))" if cfg.get("env_seed_stride") else ""),
         f"- total run time: {meta['run_time']:.1f} s (policies {meta['policies_time']:.1f} s, "
         f"figures {meta['figures_time']:.1f} s)",
         "",

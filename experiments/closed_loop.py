@@ -208,7 +208,12 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
             f"`{sec['env']}`"
             + (f", env kwargs {sec['env_kwargs']}" if sec["env_kwargs"] else "")
             + f"; tasks: the default task and {sec['task_set']}"
-            + (f"; mismatch seeds {sec['env_seeds']} per task" if sec["env_seeds"] else ""),
+            + (f"; mismatch seeds {sec['env_seeds']} per task" if sec["env_seeds"] else "")
+            + (
+                f", task N's seeds shifted by {sec['env_seed_stride']} (N + 1)"
+                if sec["env_seed_stride"]
+                else ""
+            ),
             "",
             "| policy | feedback | task set | episodes | success | cost | goal error [mm / deg] "
             "| decision [s] | gap [mm] | slip [mm/s] |",

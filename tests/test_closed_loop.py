@@ -319,6 +319,16 @@ def test_receding_horizon_replans_from_the_measured_state():
     assert math.isfinite(policy.planned_cost)
 
 
+def test_env_seeds_per_task():
+    env = gym.make("WholeArmGraspMismatch-v0", physics="model")
+    records = evaluate(make_policy("fixed"), env, [None, 3], env_seeds=[1, 2], env_seed_stride=1000)
+    assert [r.env_seed for r in records] == [1, 2, 4001, 4002]
+    assert [r.task for r in records] == ["default", "default", "seed:3", "seed:3"]
+    with pytest.raises(ValueError, match="env_seed_stride must be an integer >= 1"):
+        evaluate(make_policy("fixed"), env, env_seeds=[1], env_seed_stride=0)
+    env.close()
+
+
 # ---------------------------------------------------------------- the experiment
 
 

@@ -2,7 +2,8 @@
 #
 # Section `mismatch`: the dexterous tier's env in PyBullet with a plant drawn per episode
 # (WholeArmGraspDexterousMismatch-v0: feedback closed, mismatch on; wag_gym/envs/mismatch.py),
-# 3 mismatch draws (reset seeds) per task, on the default task and the tier's held-out split.
+# 3 mismatch draws (reset seeds) per task, each task its own, on the default task and the
+# tier's held-out split.
 # The zero-decision plan and the open-loop replays of the planner and exhaustive plans run with
 # `feedback: open` (today's execution); `-closed` rows execute the same decisions from the
 # measured state; the receding-horizon planner re-plans from the measured state at every
@@ -19,6 +20,7 @@ sections:
     physics: pybullet
     task_seeds: held_out
     env_seeds: [0, 1, 2]
+    env_seed_stride: 1000  # task N's draws are 1000 (N + 1) + 0, 1, 2: its own, in any subset
     policies:
       - {name: fixed-4, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: open}}
       - {name: fixed-4-closed, kind: fixed, params: {n_segments: 4}}

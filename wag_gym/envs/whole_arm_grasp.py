@@ -174,7 +174,8 @@ class WholeArmGraspEnv(gym.Env):
     the gap the stabilisation may still show, ``|gap| + |v_N| / (e lam)`` at the start
     (docs/modeling.md §5). ``info["start_gap"]`` [m] and ``info["start_slip"]`` [m/s] give the
     largest gap of the links in contact and the largest slip of the rolling ones at the state
-    the next decision starts from (open loop: the model's own, ~1e-9), and
+    the next decision starts from (open loop: the model's own, about 1e-9 m, and after a
+    stopping touch the new link's penetration of at most one step's approach), and
     ``info["contacts_measured"]`` the links PyBullet found touching at the segment's end. With
     ``physics="model"`` the world is the model and ``"closed"`` equals ``"open"`` bit for bit.
 

@@ -26,8 +26,9 @@ What is measured (per episode):
 * ``goal_error_mm`` / ``goal_error_deg``: the distance of the measured final object pose from
   the goal pose (position [mm], angle [deg]), whether or not the episode succeeded;
 * ``max_start_gap`` / ``max_start_slip``: the largest ``info["start_gap"]`` [m] and
-  ``info["start_slip"]`` [m/s] over the episode's decisions (the residuals the closed loop's
-  measured states leave to the constraint stabilisation);
+  ``info["start_slip"]`` [m/s] over the states a decision started from (the steps that did not
+  end the episode: the residuals the closed loop's measured states leave to the constraint
+  stabilisation);
 * ``env_seed``: the ``reset(seed=...)`` of the episode (``env_seeds`` of :func:`evaluate`: the
   mismatch draw of a ``mismatch`` env), None when the env was not seeded.
 """
@@ -86,8 +87,9 @@ class EpisodeRecord:
         env_seed: The episode's ``reset(seed=...)``, None when not seeded.
         goal_error_mm: Distance of the final measured object position from the goal [mm].
         goal_error_deg: Its angle error [deg] (absolute).
-        max_start_gap: Largest ``info["start_gap"]`` over the steps [m].
-        max_start_slip: Largest ``info["start_slip"]`` over the steps [m/s].
+        max_start_gap: Largest ``info["start_gap"]`` over the steps that did not end the
+            episode [m].
+        max_start_slip: Largest ``info["start_slip"]`` over those steps [m/s].
     """
 
     policy: str
@@ -169,6 +171,7 @@ def evaluate(
     env_kwargs: dict | None = None,
     on_episode: Callable[[gym.Env, EpisodeRecord], None] | None = None,
     env_seeds: Sequence[int] | None = None,
+    env_seed_stride: int | None = None,
 ) -> list[EpisodeRecord]:
     """Run ``policy`` for one episode per task (and env seed) and record each episode.
 
@@ -189,6 +192,9 @@ def evaluate(
         env_seeds: None for one unseeded episode per task (``reset(seed=None)``); else one
             episode per task and seed, ``reset(seed=s)`` (e.g. the mismatch draws of a
             ``mismatch`` env), the seeds inner.
+        env_seed_stride: None: the same ``env_seeds`` on every task; else task ``N`` resets
+            with ``s + env_seed_stride * (N + 1)`` (the default task with ``s``), so that every
+            task gets its own draws, the same in any subset of tasks.
 
     Returns:
         One :class:`EpisodeRecord` per task (and env seed), in order.
@@ -199,11 +205,22 @@ def evaluate(
     """
     seeds = _check_seeds(task_seeds)
     resets = [None] if env_seeds is None else _check_env_seeds(env_seeds)
+    if env_seed_stride is not None and (
+        env_seeds is None
+        or isinstance(env_seed_stride, bool)
+        or not isinstance(env_seed_stride, (int, np.integer))
+        or env_seed_stride < 1
+    ):
+        raise ValueError(
+            f"env_seed_stride must be an integer >= 1 with env_seeds, got {env_seed_stride!r}"
+        )
     env, owned = _make_env(env, physics, env_kwargs)
     records = []
     try:
         for seed in seeds:
             for env_seed in resets:
+                if env_seed_stride is not None and seed is not None:
+                    env_seed += int(env_seed_stride) * (seed + 1)
                 records.append(_episode(policy, env, seed, env_seed))
                 if on_episode is not None:
                     on_episode(env, records[-1])
@@ -247,12 +264,13 @@ def _episode(policy, env: gym.Env, seed: int | None, env_seed: int | None = None
         modes.append(str(decode_mode(index, base.mode.contacts)))
         obs, _, terminated, truncated, info = base.step(action)
         done = terminated or truncated
+        if not done:  # a state the next decision starts from
+            gap = max(gap, float(info.get("start_gap", 0.0)))
+            slip = max(slip, float(info.get("start_slip", 0.0)))
         cost += float(info["cost"])
         planned += float(info["planned_cost"])
         end_modes.append(str(info["mode"]))
         ends.append(float(info["switch_time"]))
-        gap = max(gap, float(info.get("start_gap", 0.0)))
-        slip = max(slip, float(info.get("start_slip", 0.0)))
     T = base.task.t_goal
     err = np.asarray(base.task.q_goal, dtype=float) - np.asarray(base.q_measured, dtype=float)
     return EpisodeRecord(
