@@ -178,7 +178,11 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPU(s), Python {m['python']}, "
         f"numpy {m['numpy']}" + (f", commit {m['commit']}" if m["commit"] else ""),
         f"- config: `{meta['config']}` (sha256 {meta['config_sha256'][:12]})"
-        + (f", over its base `{cfg['base']}`" if cfg.get("base") else "")
+        + (
+            f", over its base `{cfg['base']}` (sha256 {meta['base_sha256'][:12]})"
+            if cfg.get("base")
+            else ""
+        )
         + (" with the `quick` overlay" if cfg["quick"] else ""),
         f"- wall time: {meta['run_time']:.1f} s (figure {meta['figure_time']:.1f} s), "
         "single process",
@@ -368,6 +372,7 @@ def run(
         "config": cfg["path"],
         "config_sha256": file_sha256(config),
         "base": cfg.get("base"),
+        "base_sha256": None if cfg.get("base") is None else file_sha256(cfg["base"]),
         "quick": cfg["quick"],
         "run_time": time.perf_counter() - start,
         "figure_time": figure_time,

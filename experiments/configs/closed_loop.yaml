@@ -10,8 +10,9 @@
 # decision. Section `nominal`: the paper's task without mismatch, every policy open and closed
 # (the closed loop should reproduce today's open-loop execution: success and cost within 2 %).
 #
-# The full run is about 2.5 h on the 2-core machine (closed_loop_small.yaml is the committed
-# smaller run and reports the projection).
+# The full run (530 episodes) is projected at about 50 min single-process on the 2-core machine
+# from the measured time per episode; closed_loop_small.yaml is the committed smaller run
+# (results/closed_loop/table.md, whose header gives the projection).
 
 sections:
   mismatch:
