@@ -10,6 +10,8 @@
   (``wag_gym/envs/data/dexterous_tier.json``, ``results/dexterous_tier``);
 * :mod:`experiments.agent_limits` - what limits the agents on the tier: the encoding's bound,
   the fit, imitation (``results/agent_limits``);
+* :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
+  model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
 * :mod:`experiments.hybrid_toy` - HybridPPO against the argmax Box encoding on the hybrid toy
