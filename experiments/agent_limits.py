@@ -49,22 +49,10 @@ CONFIG_KEYS = (
 SPLITS = ("train", "held_out")
 
 
-def _index(action, bins: int, levels: tuple[float, ...]) -> int:
-    """The Discrete encoding's index ``(m K + j) L + l`` of a native action on its grid."""
-    mode, params = action
-    u = float(params[0])
-    level = float(params[1]) if len(params) > 1 else 0.0
-    j = int(round(u * (bins - 1)))
-    if abs(j / (bins - 1) - u) > 1e-6 or level not in levels:
-        raise ValueError(
-            f"action {action!r} is not on the encoding's bins {bins} / levels {levels}"
-        )
-    return (int(mode) * bins + j) * len(levels) + levels.index(level)
-
-
 def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
     """The bound per task and, for ``train``, the demonstrations ``(obs, action, mask)``."""
     from baselines.search import decision_search
+    from wag_gym.envs.encodings import encode_discrete
 
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
     fractions = [j / (bins - 1) for j in range(bins - 1, -1, -1)]  # longest segment first
@@ -85,7 +73,9 @@ def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
         if not plan.found:
             continue
         for action in plan.actions:  # replay through the encoding, recording what it saw
-            a = _index(action, bins, levels)
+            mode, params = action
+            level = float(params[1]) if len(params) > 1 else 0.0
+            a = encode_discrete(mode, float(params[0]), bins, level, levels)
             demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy()))
             obs, _, _, _, info = env.step(a)
         if not info["is_success"]:
@@ -95,6 +85,7 @@ def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
 
 def _evaluate(policy, tasks: list[int]) -> dict:
     from wag_gym.evaluation.harness import evaluate
+    from wag_gym.modes import ContactMode
 
     records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics="model")
     return {
@@ -103,7 +94,8 @@ def _evaluate(policy, tasks: list[int]) -> dict:
         "sequences": len({" ".join(r.modes) for r in records}),
         "sliding_or_whole_arm": int(
             sum(
-                r.success and any("S" in m or m[0] != "-" or m[2] != "-" for m in r.end_modes)
+                r.success
+                and any(ContactMode(m).n_sliding or ContactMode(m).whole_arm for m in r.end_modes)
                 for r in records
             )
         ),  # fmt: skip

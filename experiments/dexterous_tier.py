@@ -285,11 +285,12 @@ def whole_arm_figures(doc: dict, out_dir: str | Path, physics: str = "pybullet")
     import gymnasium as gym
 
     from experiments.figures import episode_figures
+    from wag_gym.modes import ContactMode
 
     tasks = doc["tasks"]
     held = [i for i, e in enumerate(tasks) if e["kind"] == "dexterous" and e["split"] == "held_out"]
     order = [i for i in held if "SSSS" in tasks[i]["tier_plan"]] + [
-        i for i in held if any(m[0] != "-" or m[2] != "-" for m in tasks[i]["tier_plan"].split())
+        i for i in held if any(ContactMode(m).whole_arm for m in tasks[i]["tier_plan"].split())
     ]
     if not order:
         return []

@@ -274,19 +274,17 @@ class _ReleaseCensus:
         self.states = 0
 
     def __call__(self, env) -> None:
-        from wag_gym.mechanics.instant import counting_condition
-        from wag_gym.modes import N_MODES, N_RELEASE_MODES, decode_mode, is_canonical
+        from wag_gym.envs.whole_arm_grasp import candidate_modes
+        from wag_gym.modes import N_RELEASE_MODES, decode_mode, released_link
 
         if len(env.contacts) < 3:
             return
         self.states += 1
-        for i in range(N_MODES, N_RELEASE_MODES):
-            if not is_canonical(i, env.contacts):
+        _, counted, _ = candidate_modes(env.contacts, N_RELEASE_MODES)
+        for i in counted:
+            if released_link(int(i)) is None:
                 continue
-            mode = decode_mode(i, env.contacts)
-            if counting_condition(mode.codes) != 0:
-                continue
-            _, code = env.mode_refusal(mode)
+            _, code = env.mode_refusal(decode_mode(int(i), env.contacts))
             self.counts["ADMITTED" if code == 0 else code.name] += 1
 
 

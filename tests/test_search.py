@@ -243,6 +243,7 @@ def test_the_planner_rejects_bad_arguments(kwargs, match):
 def test_search_over_an_encodings_fractions_replays_in_that_encoding():
     """``fractions``: the optimum over the Discrete encoding's own actions (5 time bins)."""
     from wag_gym.envs import DiscreteActions
+    from wag_gym.envs.encodings import encode_discrete
 
     bins = (1.0, 0.75, 0.5, 0.25, 0.0)
     env = _model()
@@ -254,7 +255,7 @@ def test_search_over_an_encodings_fractions_replays_in_that_encoding():
     enc = DiscreteActions(WholeArmGraspEnv(physics="model"), bins=5)
     enc.reset(seed=0)
     for index, params in plan.actions:
-        _, _, terminated, _, info = enc.step(index * 5 + int(round(float(params[0]) * 4)))
+        _, _, terminated, _, info = enc.step(encode_discrete(index, float(params[0]), 5))
     assert terminated and info["is_success"]
     assert enc.unwrapped.episode_cost == pytest.approx(plan.cost, rel=1e-12)
     with pytest.raises(ValueError, match="fractions"):

@@ -126,9 +126,15 @@ class ContactMode:
         return type_label(self.n_rolling, self.n_sliding)
 
     @property
+    def whole_arm(self) -> bool:
+        """Whether a first link (link 0 or 2) touches: a whole-arm contact, beyond the paper's
+        fingertip-link grasp."""
+        return self.text[0] != "-" or self.text[2] != "-"
+
+    @property
     def paper_name(self) -> str | None:
         """The paper's name (``R1R2`` style) when only second links touch, else None."""
-        if self.text[0] != "-" or self.text[2] != "-":
+        if self.whole_arm:
             return None
         parts = [f"{self.text[2 * f + 1]}{f + 1}" for f in range(2) if self.text[2 * f + 1] != "-"]
         return "".join(parts) or None

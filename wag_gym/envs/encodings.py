@@ -53,6 +53,7 @@ __all__ = [
     "ParameterizedActions",
     "decode_box",
     "decode_discrete",
+    "encode_discrete",
     "native_action_of",
     "check_null_levels",
     "hybrid_box",
@@ -149,6 +150,25 @@ def decode_discrete(action, bins: int, null_levels: tuple[float, ...] | None = N
     if null_levels is None:
         return mode, j / (bins - 1)
     return mode, j / (bins - 1), float(null_levels[level])
+
+
+def encode_discrete(
+    mode: int, frac: float, bins: int, null_motion: float = 0.0, null_levels=None
+) -> int:
+    """The discrete index of ``(mode, frac[, null_motion])``: the inverse of
+    :func:`decode_discrete`, ``m K + j`` (``(m K + j) L + l`` with ``null_levels``).
+
+    Raises:
+        ValueError: when ``frac`` is not a bin ``j / (K - 1)`` or ``null_motion`` not a level.
+    """
+    j = int(round(float(frac) * (bins - 1)))
+    levels = (0.0,) if null_levels is None else tuple(null_levels)
+    if abs(j / (bins - 1) - float(frac)) > 1e-6 or float(null_motion) not in levels:
+        raise ValueError(
+            f"({mode}, {frac}, {null_motion}) is not on the encoding's {bins} bins and null "
+            f"levels {levels}"
+        )
+    return (int(mode) * bins + j) * len(levels) + levels.index(float(null_motion))
 
 
 def _check_modes(env: gym.Env) -> None:

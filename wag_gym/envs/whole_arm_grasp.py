@@ -44,7 +44,7 @@ from wag_gym.modes import (
 from wag_gym.task import DEFAULT_TASK, TaskParams
 from wag_gym.trajectory import nominal_pose, switch_velocities
 
-__all__ = ["WholeArmGraspEnv", "Segment"]
+__all__ = ["WholeArmGraspEnv", "Segment", "candidate_modes"]
 
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random", "dexterous")
@@ -68,11 +68,12 @@ _NOT_RUNNING = {
 
 
 @functools.cache
-def _candidates(
+def candidate_modes(
     contacts: tuple[int, ...], n_modes: int = N_MODES
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The canonical indices of the contacts present (among the first ``n_modes``: releases
-    with ``N_RELEASE_MODES``), those that pass (22)-(23), their codes.
+    """The canonical mode indices of the contacts present (among the first ``n_modes``:
+    releases with ``N_RELEASE_MODES``), those that pass the counting conditions (22)-(23), and
+    their codes: the candidates :meth:`WholeArmGraspEnv.action_masks` checks.
 
     Returns:
         ``(canonical, counted, codes)``: index arrays and the mode codes of ``counted``, shape
@@ -553,7 +554,7 @@ class WholeArmGraspEnv(gym.Env):
         Returns:
             Boolean array of shape (:attr:`n_modes`,).
         """
-        canon, counted, codes = _candidates(self.contacts, self.n_modes)
+        canon, counted, codes = candidate_modes(self.contacts, self.n_modes)
         mask = np.zeros(self.n_modes, dtype=bool)
         if len(counted) and not self._moving:
             verdicts, _, _ = check_feasibility_batch(modes=codes, **self._check_args())
