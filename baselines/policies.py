@@ -54,6 +54,7 @@ Conventions shared by the planning policies:
 
 from __future__ import annotations
 
+import hashlib
 import inspect
 import math
 import time
@@ -84,6 +85,7 @@ __all__ = [
     "answer_touch",
     "extended_decisions",
     "segment_ok",
+    "episode_entropy",
     "make_policy",
     "POLICY_KINDS",
     "TIME_GRID",
@@ -129,8 +131,11 @@ class RandomPolicy(Policy):
     """A uniformly random allowed mode and a uniform switching fraction.
 
     Args:
-        seed: Seed of ``numpy.random.default_rng``. The generator is created here and advances
-            over the episodes, so a fresh policy with the same seed replays the same episodes.
+        seed: The policy's seed. Each episode draws from its own generator, seeded at
+            :meth:`reset` by ``seed`` and the episode's task and initial grasp
+            (:func:`episode_entropy`): an episode's actions depend on the seed and the task,
+            not on which episodes ran before it, so a sweep may run its episodes in any order
+            or in parallel.
     """
 
     name = "random"
@@ -140,10 +145,20 @@ class RandomPolicy(Policy):
         self.seed = _check_int("seed", seed, 0)
         self.rng = np.random.default_rng(self.seed)
 
+    def reset(self, env) -> None:
+        self.rng = np.random.default_rng([self.seed, episode_entropy(env)])
+
     def act(self, obs: np.ndarray, env) -> NativeAction:
         allowed = np.flatnonzero(env.action_masks())
         index = int(self.rng.choice(allowed))
         return index, np.array([self.rng.uniform()], dtype=np.float32)
+
+
+def episode_entropy(env) -> int:
+    """A 64-bit integer that names the env's current task and initial grasp: the SHA-256 of
+    their ``repr`` (exact for floats), the same in every process."""
+    text = repr(env.task) + repr(np.asarray(env.grasp.theta, dtype=float).tolist())
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
 
 
 class FixedPolicy(Policy):

@@ -1,6 +1,7 @@
 """The benchmark (the main job): every baseline and the shipped agents through one harness.
 
     python -m experiments.benchmark [--config CONFIG] [--out results/benchmark] [--quick]
+        [--resume] [--ray [--workers N] | --ray-address ADDR]
     python -m experiments.benchmark --full [--profile-config CONFIG] [--runs runs/full]
         [--curves-out results/learning_curves] [--pretrained-dir DIR] [--reuse] [--quick]
 
@@ -38,11 +39,13 @@ config's (e.g. ``{feedback: closed}`` for a closed-loop row beside the open-loop
 from __future__ import annotations
 
 import csv
+import dataclasses
 import sys
 import time
 from pathlib import Path
 
 from experiments import CONFIG_DIR
+from experiments.sweep import add_backend_arguments, backend_from_args
 from wag_gym.cli import ArgumentParser
 
 __all__ = [
@@ -53,6 +56,8 @@ __all__ = [
     "normalize_config",
     "evaluate_entries",
     "episode_units",
+    "run_episode",
+    "sweep_text",
     "summary_table",
     "describe_entry",
     "run",
@@ -255,61 +260,115 @@ def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
     raise UsageError(f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}")
 
 
-def _policies(entry: dict):
-    """A fresh policy per seed of a config entry (one without seeds: a single policy)."""
+def _policy(entry: dict, seed: int | None):
+    """A fresh policy of a config entry, with ``seed`` (None: the entry has no seeds)."""
     from baselines.policies import make_policy
     from wag_gym.evaluation.sb3 import load_agent
 
     if entry["kind"] == "agent":
-        yield load_agent(entry["params"]["run"], name=entry["name"])
-        return
-    for seed in entry["seeds"] if entry["seeds"] is not None else [None]:
-        params = dict(entry["params"])
-        if seed is not None:
-            params["seed"] = seed
-        yield make_policy(entry["kind"], name=entry["name"], **params)
+        return load_agent(entry["params"]["run"], name=entry["name"])
+    params = dict(entry["params"])
+    if seed is not None:
+        params["seed"] = seed
+    return make_policy(entry["kind"], name=entry["name"], **params)
 
 
-def evaluate_entries(cfg: dict, on_episode=None) -> dict[str, list]:
-    """Run every policy entry of a normalised config through the harness.
-
-    Each entry runs on ``cfg["env"]`` with the config's ``env_kwargs`` and the entry's over
-    them, on the default task and ``cfg["task_seeds"]``, once per ``cfg["env_seeds"]`` when
-    given, once per policy seed.
+def run_episode(spec: dict) -> dict:
+    """One unit of the benchmark: one policy on one task (and env seed) through the harness.
 
     Args:
-        cfg: A config of :func:`normalize_config`.
-        on_episode: Called as ``on_episode(entry, policy, env, record)`` after every episode.
+        spec: ``{entry, policy_seed, env, physics, env_kwargs, task_seed, env_seed,
+            env_seed_stride}`` (:func:`episode_units`); an agent entry also carries its
+            ``model_sha256``, so that a retrained agent is a different unit.
 
     Returns:
-        The :class:`~wag_gym.evaluation.harness.EpisodeRecord` lists by entry name.
+        The episode's :class:`~wag_gym.evaluation.harness.EpisodeRecord` as a dict.
     """
     from wag_gym.evaluation.harness import evaluate
 
-    tasks = [None, *cfg["task_seeds"]]
-    records: dict[str, list] = {}
+    (record,) = evaluate(
+        _policy(spec["entry"], spec["policy_seed"]),
+        spec["env"],
+        [spec["task_seed"]],
+        physics=spec["physics"],
+        env_kwargs=spec["env_kwargs"],
+        env_seeds=None if spec["env_seed"] is None else [spec["env_seed"]],
+        env_seed_stride=spec["env_seed_stride"],
+    )
+    return record.as_dict()
+
+
+def episode_units(cfg: dict) -> list:
+    """The benchmark's units (:class:`experiments.sweep.Unit`, one episode each) for ``cfg``.
+
+    In the order of the records: entries, then policy seeds, tasks (the default task first)
+    and env seeds. Each unit carries its policy seed, task seed and env seed: none depends on
+    another's episode.
+    """
+    from experiments.provenance import file_sha256
+    from experiments.sweep import Unit
+
+    units = []
     for entry in cfg["policies"]:
-        records[entry["name"]] = []
-        for policy in _policies(entry):
-            records[entry["name"]] += evaluate(
-                policy,
-                cfg["env"],
-                tasks,
-                physics=cfg["physics"],
-                env_kwargs={**cfg["env_kwargs"], **entry["env_kwargs"]},
-                on_episode=None
-                if on_episode is None
-                else (lambda env, rec, e=entry, p=policy: on_episode(e, p, env, rec)),
-                env_seeds=cfg["env_seeds"],
-                env_seed_stride=cfg["env_seed_stride"],
-            )
-    return records
+        extra = {}
+        if entry["kind"] == "agent":
+            model = Path(entry["params"]["run"]) / "model.zip"
+            extra["model_sha256"] = file_sha256(model) if model.is_file() else ""
+        for seed in entry["seeds"] if entry["seeds"] is not None else [None]:
+            for task in [None, *cfg["task_seeds"]]:
+                for env_seed in cfg["env_seeds"] or [None]:
+                    spec = {
+                        "entry": entry,
+                        "policy_seed": seed,
+                        "env": cfg["env"],
+                        "physics": cfg["physics"],
+                        "env_kwargs": {**cfg["env_kwargs"], **entry["env_kwargs"]},
+                        "task_seed": task,
+                        "env_seed": env_seed,
+                        "env_seed_stride": cfg["env_seed_stride"],
+                        **extra,
+                    }
+                    key = (
+                        f"{entry['name']}|seed={seed}|task={'default' if task is None else task}"
+                        f"|env_seed={env_seed}"
+                    )
+                    units.append(Unit(key, run_episode, (spec,)))
+    return units
 
 
-def episode_units(cfg: dict) -> int:
-    """Episodes :func:`evaluate_entries` runs for ``cfg`` (for a progress bar)."""
-    per_task = (1 + len(cfg["task_seeds"])) * len(cfg["env_seeds"] or [None])
-    return per_task * sum(len(e["seeds"] or [None]) for e in cfg["policies"])
+def evaluate_entries(
+    cfg: dict, backend=None, store=None, desc: str = "benchmark", progress: bool = True
+) -> tuple[dict[str, list], object]:
+    """Run every policy entry of a normalised config through the harness, one unit per episode.
+
+    Each entry runs on ``cfg["env"]`` with the config's ``env_kwargs`` and the entry's over
+    them, on the default task and ``cfg["task_seeds"]``, once per ``cfg["env_seeds"]`` when
+    given, once per policy seed: the units of :func:`episode_units`, run by
+    :func:`experiments.sweep.run_units` in process or on Ray. An episode that raised is left out
+    of the records and named in the report.
+
+    Args:
+        cfg: A config of :func:`normalize_config`.
+        backend: :class:`experiments.sweep.Backend` (default in process).
+        store: :class:`experiments.sweep.UnitStore` to resume from and write to (None: none).
+        desc: The progress bar's label.
+        progress: Show the progress bar.
+
+    Returns:
+        ``(records, report)``: the :class:`~wag_gym.evaluation.harness.EpisodeRecord` lists by
+        entry name, and the :class:`experiments.sweep.SweepReport`.
+    """
+    from experiments.sweep import Backend, SweepReport, run_units
+    from wag_gym.evaluation.harness import EpisodeRecord
+
+    backend = backend or Backend()
+    units = episode_units(cfg)
+    outcomes = run_units(units, backend, store, desc=desc, progress=progress)
+    records: dict[str, list] = {e["name"]: [] for e in cfg["policies"]}
+    for unit, outcome in zip(units, outcomes):
+        if outcome.ok:
+            records[unit.args[0]["entry"]["name"]].append(EpisodeRecord(**outcome.result))
+    return records, SweepReport.of(outcomes, backend)
 
 
 def _ratios(records, ref: dict, field: str) -> list[float]:
@@ -337,7 +396,7 @@ def _figures(cfg: dict, out: Path) -> list[str]:
     runs = [(planner, f"planner it_max = {planner.it_max}, seed {planner.seed}", "_default")]
     for e in cfg["policies"]:
         if e["kind"] == "agent":
-            runs.append((next(_policies(e)), e["name"], f"_{e['name']}"))
+            runs.append((_policy(e, None), e["name"], f"_{e['name']}"))
     written: list[str] = []
     for policy, what, suffix in runs:
 
@@ -433,6 +492,21 @@ def describe_entry(entry: dict) -> str:
     )
 
 
+def sweep_text(sweep: dict) -> str:
+    """One line on how a sweep ran (:class:`experiments.sweep.SweepReport` as a dict)."""
+    text = (
+        f"episodes run {sweep['backend']}, {sweep['units']} units "
+        f"({sweep['unit_wall_time']:.1f} s of unit time)"
+    )
+    if sweep["resumed"]:
+        text += f", {sweep['resumed']} resumed from units.jsonl"
+    if sweep["failed"]:
+        text += f"; {sweep['failed']} raised and are left out of the table: " + "; ".join(
+            f"{k} ({v})" for k, v in sweep["errors"].items()
+        )
+    return text
+
+
 def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
     m = meta["machine"]
     lines = [
@@ -449,7 +523,7 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         + (f", env seeds {cfg['env_seeds']} per task" if cfg["env_seeds"] else "")
         + (f" (task N: + {cfg['env_seed_stride']} (N + 1))" if cfg.get("env_seed_stride") else ""),
         f"- total run time: {meta['run_time']:.1f} s (policies {meta['policies_time']:.1f} s, "
-        f"figures {meta['figures_time']:.1f} s)",
+        f"figures {meta['figures_time']:.1f} s); {sweep_text(meta['sweep'])}",
         "",
         "Cost: executed torque cost int tau^T tau dt (eq. 31) of the torques applied in "
         f"{cfg['physics']}, no failure penalty; mean and sample std over the successful episodes "
@@ -501,6 +575,8 @@ def run(
     quick: bool = False,
     pretrained_dir: str | Path | None = None,
     physics: str | None = None,
+    backend=None,
+    resume: bool = False,
 ) -> dict:
     """Run every policy of ``config`` and write the results (see the module docstring).
 
@@ -510,28 +586,29 @@ def run(
         quick: Apply the config's ``quick`` overlay.
         pretrained_dir: Where the agents' ``pretrained`` ids live (default the shipped ones).
         physics: Overrides the config's ``physics`` (``"model"`` or ``"pybullet"``).
+        backend: Where the episodes run (:class:`experiments.sweep.Backend`; default in
+            process).
+        resume: Keep the episodes of ``out/units.jsonl`` whose unit is unchanged (else it is
+            started afresh).
 
     Returns:
         The summary written to ``summary.json``.
     """
-    from tqdm import tqdm
-
     from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.sweep import Backend, UnitStore
     from wag_gym.cli import writable_dir
     from wag_gym.evaluation.harness import write_records_csv, write_summary_json
 
     start = time.perf_counter()
+    backend = backend or Backend()
     cfg = load_benchmark_config(config, quick, pretrained_dir)
     if physics is not None:
         cfg["physics"] = physics
     out = writable_dir(out)
-    with tqdm(total=episode_units(cfg), desc="benchmark", unit="episode", file=sys.stderr) as bar:
-
-        def tick(entry, policy, env, record) -> None:
-            bar.set_postfix_str(f"{entry['name']} seed {getattr(policy, 'seed', '-')}")
-            bar.update(1)
-
-        records = evaluate_entries(cfg, tick)
+    store = UnitStore(out / "units.jsonl")
+    if not resume:
+        store.path.unlink(missing_ok=True)
+    records, sweep = evaluate_entries(cfg, backend, store)
     policies_time = time.perf_counter() - start
     t0 = time.perf_counter()
     figures = _figures(cfg, out)
@@ -546,6 +623,7 @@ def run(
         "quick": cfg["quick"],
         "run_time": time.perf_counter() - start,
         "policies_time": policies_time,
+        "sweep": dataclasses.asdict(sweep),
         "figures_time": figures_time,
         "figures": figures,
         "task_seeds": cfg["task_seeds"],
@@ -604,6 +682,13 @@ def parser() -> ArgumentParser:
         help="run the episodes in this physics instead of the config's (the plans stay the "
         "model's; 'model' measures what the plans reach before execution)",
     )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the episodes already in OUT/units.jsonl whose unit is unchanged (after a "
+        "crash or an interrupted run; delete the file after changing the code)",
+    )
+    add_backend_arguments(p)
     return p
 
 
@@ -613,6 +698,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         args = parser().parse_args(argv)
+        backend = backend_from_args(args)
         pretrained = args.pretrained_dir
         if args.full:
             from experiments import training_profile
@@ -624,13 +710,22 @@ def main(argv: list[str] | None = None) -> int:
                 pretrained or training_profile.default_pretrained_dir(),
                 quick=args.quick,
                 reuse=args.reuse,
+                backend=backend,
             )
             print(
                 f"training profile: {len(res['durations'])} runs in {res['train_time']:.0f} s; "
                 f"curves in {args.curves_out}; agents in {res['pretrained_dir']}"
             )
             pretrained = res["pretrained_dir"]
-        res = run(args.config, args.out, args.quick, pretrained, physics=args.physics)
+        res = run(
+            args.config,
+            args.out,
+            args.quick,
+            pretrained,
+            physics=args.physics,
+            backend=backend,
+            resume=args.resume,
+        )
     except ValueError as exc:  # UsageError and the checks of the configs' values
         return report(exc)
     print(f"wrote {args.out}/table.md ({res['meta']['run_time']:.1f} s)")

@@ -27,11 +27,13 @@ Bad arguments print one line and exit with status 2.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from pathlib import Path
 
 from experiments import CONFIG_DIR
+from experiments.sweep import add_backend_arguments, backend_from_args
 from wag_gym.cli import ArgumentParser
 
 __all__ = ["DEFAULT_CONFIG", "CONFIG_KEYS", "load_closed_loop_config", "run", "main"]
@@ -73,7 +75,7 @@ def load_closed_loop_config(path: str | Path = DEFAULT_CONFIG, quick: bool = Fal
         if base.get("base") is not None:
             raise UsageError(f"{where}: its base {str(cfg['base'])!r} names a base itself")
         base_units = {
-            name: episode_units(_section(sec, name, f"config {base['path']!r}"))
+            name: len(episode_units(_section(sec, name, f"config {base['path']!r}")))
             for name, sec in (base.get("sections") or {}).items()
         }
         own = {k: v for k, v in cfg.items() if k not in ("path", "quick", "base")}
@@ -184,8 +186,8 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
             else ""
         )
         + (" with the `quick` overlay" if cfg["quick"] else ""),
-        f"- wall time: {meta['run_time']:.1f} s (figure {meta['figure_time']:.1f} s), "
-        "single process",
+        f"- wall time: {meta['run_time']:.1f} s (figure {meta['figure_time']:.1f} s)",
+        *(f"- section {name}: {text}" for name, text in meta["sweeps"].items()),
     ]
     if meta.get("projected_full_run_time") is not None:
         lines.append(
@@ -307,6 +309,8 @@ def run(
     config: str | Path = DEFAULT_CONFIG,
     out: str | Path = "results/closed_loop",
     quick: bool = False,
+    backend=None,
+    resume: bool = False,
 ) -> dict:
     """Run every section of ``config`` and write the results (see the module docstring).
 
@@ -314,55 +318,55 @@ def run(
         config: The YAML config.
         out: Output directory.
         quick: Apply the config's ``quick`` overlay.
+        backend: Where the episodes run (:class:`experiments.sweep.Backend`; default in
+            process).
+        resume: Keep the episodes of ``out/units_SECTION.jsonl`` whose unit is unchanged.
 
     Returns:
         The summary written to ``summary.json``.
     """
-    from tqdm import tqdm
-
-    from experiments.benchmark import episode_units, evaluate_entries, summary_table
+    from experiments.benchmark import episode_units, evaluate_entries, summary_table, sweep_text
     from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.sweep import UnitStore
     from wag_gym.cli import writable_dir
     from wag_gym.evaluation.harness import write_records_csv, write_summary_json
 
     start = time.perf_counter()
     cfg = load_closed_loop_config(config, quick)
     out = writable_dir(out)
-    units = sum(episode_units(sec) for sec in cfg["sections"].values())
-    tables, sections, projected = {}, {}, 0.0
-    with tqdm(total=units, desc="closed loop", unit="episode", file=sys.stderr) as bar:
-
-        def tick(entry, policy, env, record) -> None:
-            bar.set_postfix_str(f"{entry['name']} {record.task} env seed {record.env_seed}")
-            bar.update(1)
-
-        for name, sec in cfg["sections"].items():
-            records = evaluate_entries(sec, tick)
-            write_records_csv(
-                [r for recs in records.values() for r in recs], out / f"records_{name}.csv"
+    units = sum(len(episode_units(sec)) for sec in cfg["sections"].values())
+    tables, sections, sweeps, projected = {}, {}, {}, 0.0
+    for name, sec in cfg["sections"].items():
+        store = UnitStore(out / f"units_{name}.jsonl")
+        if not resume:
+            store.path.unlink(missing_ok=True)
+        records, sweep = evaluate_entries(sec, backend, store, desc=f"closed loop: {name}")
+        sweeps[name] = sweep_text(dataclasses.asdict(sweep))
+        write_records_csv(
+            [r for recs in records.values() for r in recs], out / f"records_{name}.csv"
+        )
+        table_rows, summary = summary_table(sec, records)
+        rows = []
+        for row in table_rows:
+            entry = next(e for e in sec["policies"] if e["name"] == row["policy"])
+            s = summary[row["policy"]][row["task_set"]]
+            rows.append(
+                {
+                    "policy": row["policy"],
+                    "task_set": row["task_set"],
+                    "feedback": _feedback(sec, entry),
+                    "summary": s,
+                }
             )
-            table_rows, summary = summary_table(sec, records)
-            rows = []
-            for row in table_rows:
-                entry = next(e for e in sec["policies"] if e["name"] == row["policy"])
-                s = summary[row["policy"]][row["task_set"]]
-                rows.append(
-                    {
-                        "policy": row["policy"],
-                        "task_set": row["task_set"],
-                        "feedback": _feedback(sec, entry),
-                        "summary": s,
-                    }
-                )
-            pairs = _pairs(sec, summary)
-            tables[name] = (rows, summary, pairs)
-            sections[name] = {"title": sec["title"], "policies": summary, "closed_vs_open": pairs}
-            if cfg["base_units"] is not None:
-                per_episode = [
-                    sum(r.episode_time for r in recs) / len(recs) for recs in records.values()
-                ]
-                share = cfg["base_units"].get(name, 0) / len(sec["policies"])
-                projected += share * sum(per_episode)
+        pairs = _pairs(sec, summary)
+        tables[name] = (rows, summary, pairs)
+        sections[name] = {"title": sec["title"], "policies": summary, "closed_vs_open": pairs}
+        if cfg["base_units"] is not None:
+            per_episode = [
+                sum(r.episode_time for r in recs) / len(recs) for recs in records.values()
+            ]
+            share = cfg["base_units"].get(name, 0) / len(sec["policies"])
+            projected += share * sum(per_episode)
     t0 = time.perf_counter()
     figure = _figure(cfg["figure"], out)
     figure_time = time.perf_counter() - t0
@@ -378,6 +382,7 @@ def run(
         "figure_time": figure_time,
         "figure": str(figure),
         "episodes": units,
+        "sweeps": sweeps,
         "base_episodes": None if cfg["base_units"] is None else sum(cfg["base_units"].values()),
         "projected_full_run_time": None if cfg["base_units"] is None else projected,
     }
@@ -397,6 +402,12 @@ def parser() -> ArgumentParser:
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="closed-loop config (YAML)")
     p.add_argument("--out", default="results/closed_loop", help="output directory")
     p.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the episodes already in OUT/units_SECTION.jsonl whose unit is unchanged",
+    )
+    add_backend_arguments(p)
     return p
 
 
@@ -406,7 +417,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         args = parser().parse_args(argv)
-        res = run(args.config, args.out, args.quick)
+        res = run(args.config, args.out, args.quick, backend_from_args(args), args.resume)
     except ValueError as exc:  # UsageError and the checks of the configs' values
         return report(exc)
     print(f"wrote {args.out}/table.md ({res['meta']['run_time']:.1f} s)")

@@ -1,7 +1,8 @@
 """The reachable set of the wide task family: which fraction of its draws each capability solves.
 
 ``python -m experiments.reachable_set [--config experiments/configs/reachable_set.yaml]
-[--out results/reachable_set] [--quick] [--seeds A:B]`` draws ``n_draws`` tasks of the wide family
+[--out results/reachable_set] [--quick] [--seeds A:B] [--ray [--workers N] | --ray-address
+ADDR]`` draws ``n_draws`` tasks of the wide family
 (:func:`wag_gym.envs.task_family.seeded_wide_task`, seeds ``seed0 .. seed0 + n_draws - 1``: not
 filtered by what any plan reaches, only by an admissible initial grasp) and runs every capability
 of the registry :data:`CAPABILITIES` on each. A capability is one function of a draw that says
@@ -620,7 +621,8 @@ def _table(s: dict) -> str:
         "# Reachable set of the wide task family",
         "",
         f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
-        f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s "
+        f"({m['processor']}, {m['cpus']} CPUs, {s.get('backend', 'serial')}); "
+        f"wall time {s['wall_time']:.0f} s "
         f"for {s['n_draws']} draws (seeds {s['seed0']}..{s['seed0'] + s['n_draws'] - 1}, mean "
         f"{s['draw_wall_time_mean']:.1f} s per draw{s['resumed_note']}).",
         f"Config `{s['config']}` (SHA-256 {s['config_sha256'][:12]}): "
@@ -783,17 +785,25 @@ def _write_csv(records: list[dict], path: Path) -> None:
 
 
 def run(
-    cfg: dict, out: str | Path, command: str, progress: bool = True, part: range | None = None
+    cfg: dict,
+    out: str | Path,
+    command: str,
+    progress: bool = True,
+    part: range | None = None,
+    backend=None,
 ) -> dict:
     """Run the study with a checked config (:func:`_check_config`) and write the outputs.
 
-    ``part``: only these seeds of the config's (a shard; shards run in separate processes into
-    separate directories, whose ``records.jsonl`` concatenated into one directory make a full
-    run there resume every draw).
-    """
-    from tqdm import tqdm
+    Every draw is one unit of :func:`experiments.sweep.run_units` (in process, or Ray tasks
+    with ``backend``), its record appended to ``records.jsonl`` as it finishes. A draw that
+    raises does not stop the others; the study then raises ``RuntimeError`` naming it instead
+    of writing a table with a draw missing, and a rerun retries only the missing draws.
 
+    ``part``: only these seeds of the config's (a shard, whose ``records.jsonl`` concatenated
+    with the other shards' into one directory make a full run there resume every draw).
+    """
     from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.sweep import Backend, Unit, run_units
 
     start = time.perf_counter()
     out = Path(out)
@@ -821,15 +831,22 @@ def run(
     resumed = len(seeds) - len(todo)
     completed = sum(s in done for s in todo)  # records with levers missing: only those run
     prior_wall = sum(rec["wall_time"] for rec in done.values())
-    with tqdm(total=len(seeds), initial=resumed, desc="reachable set", unit="draw",
-              file=sys.stderr, disable=not progress) as bar:  # fmt: skip
-        for seed in todo:
-            rec = evaluate_draw(seed, settings, done.get(seed))
-            rec["key"] = key
-            done[seed] = rec
+    def store(outcome) -> None:  # as each draw finishes, in completion order
+        if outcome.ok:
+            rec = dict(outcome.result, key=key)
+            done[rec["seed"]] = rec
             with jl.open("a") as fh:
                 fh.write(json.dumps(rec) + "\n")
-            bar.update(1)
+
+    units = [Unit(f"seed={s}", evaluate_draw, (s, settings, done.get(s))) for s in todo]
+    outcomes = run_units(units, backend, desc="reachable set", progress=progress,
+                         on_outcome=store)  # fmt: skip
+    failed = {o.key: o.error.splitlines()[0] for o in outcomes if not o.ok}
+    if failed:
+        raise RuntimeError(
+            f"{len(failed)} draws raised (their records are not written; a rerun retries them): "
+            + "; ".join(f"{k}: {v}" for k, v in failed.items())
+        )
     records = [done[s] for s in seeds]
     with jl.open("w") as fh:  # one line per draw again
         for rec in records:
@@ -846,6 +863,7 @@ def run(
         "finished": utc_now(),
         "wall_time": wall + prior_wall,
         "resumed": resumed,
+        "backend": (backend or Backend()).describe(),
         "resumed_note": (
             f"; {resumed} draws resumed from records.jsonl"
             + (f" and {completed} completed with their missing levers" if completed else "")
@@ -864,6 +882,7 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
+    from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import ArgumentParser, report, writable_dir
     from wag_gym.evaluation.config import load_config
 
@@ -877,6 +896,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--seeds", default=None, metavar="A:B", help="only seeds A..B-1 of the config (a shard)"
     )
+    add_backend_arguments(parser)
     try:
         args = parser.parse_args(argv)
         cfg = load_config(args.config, CONFIG_KEYS, args.quick)
@@ -892,9 +912,13 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"--seeds must be A:B with integers A < B, got {args.seeds!r}")
             part = range(int(a), int(b))
             command += f" --seeds {args.seeds}"
-        s = run(cfg, out, command, progress=not args.no_progress, part=part)
+        backend = backend_from_args(args)
+        s = run(cfg, out, command, progress=not args.no_progress, part=part, backend=backend)
     except (ValueError, OSError) as exc:
         return report(exc)
+    except RuntimeError as exc:  # draws that raised; the others are on disk
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     fr = ", ".join(
         f"{r['key']} {r['solved']}/{s['n_draws']}" for r in s["capabilities"] if r["implemented"]
     )

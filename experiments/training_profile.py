@@ -26,16 +26,18 @@ Reads ``experiments/configs/training_profile.yaml`` and, top to bottom:
 The training evaluations use ``physics="model"`` (the configs' ``eval.physics``), so their costs
 are model (planned) costs; the benchmark table reports the executed PyBullet costs.
 ``--reuse`` keeps runs whose ``model.zip`` already exists (an interrupted profile continues).
+Every training run is one unit of :func:`experiments.sweep.run_units`: with ``--ray`` the runs
+of a step train in parallel as Ray tasks, each reserving ``n_envs`` CPUs.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import datetime
 import hashlib
 import math
 import shutil
-import sys
 import time
 import warnings
 from dataclasses import dataclass
@@ -44,7 +46,6 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import yaml
-from tqdm import tqdm
 
 from agents import PRETRAINED_DIR, train
 from agents.callbacks import EVAL_COLUMNS
@@ -201,31 +202,60 @@ def _algo_score(runs: dict[int, Path]) -> tuple[float, float]:
     return success, float(np.mean(costs)) if costs else -math.inf
 
 
-class _Trainer:
-    """Runs the jobs in order, timing each (reused runs count their own logged wall time)."""
+def train_run(job: dict, run_dir: str, n_envs: int) -> float:
+    """One unit of the profile: train ``TrainJob(**job)`` into ``run_dir`` afresh.
 
-    def __init__(self, cfg: dict, runs_dir: Path, reuse: bool) -> None:
+    Returns:
+        Its wall time [s].
+    """
+    path = Path(run_dir)
+    if path.exists():
+        shutil.rmtree(path)  # evaluations.csv is appended to: start clean
+    t0 = time.perf_counter()
+    train.main(TrainJob(**job).argv(path, n_envs))
+    return time.perf_counter() - t0
+
+
+class _Trainer:
+    """Runs the jobs as units of :func:`experiments.sweep.run_units` (in process or on Ray,
+    each reserving ``n_envs`` CPUs), timing each; reused runs count their own logged wall time.
+    A run that raises does not stop the others; the profile then raises ``RuntimeError``
+    naming it, and a rerun with ``reuse`` trains only what is missing."""
+
+    def __init__(self, cfg: dict, runs_dir: Path, reuse: bool, backend=None) -> None:
+        from experiments.sweep import Backend
+
         self.cfg, self.runs_dir, self.reuse = cfg, runs_dir, reuse
+        self.backend = backend or Backend()
+        if self.backend.ray:
+            self.backend = dataclasses.replace(self.backend, cpus_per_unit=cfg["n_envs"])
         self.durations: dict[str, float] = {}
 
     def job(self, algo: str, env_id: str, seed: int, timesteps: int) -> TrainJob:
         return TrainJob(algo, env_id, seed, timesteps, tuple(self.cfg["sets"][algo]))
 
-    def run(self, jobs: list[TrainJob], bar: tqdm) -> dict[tuple[str, str], dict[int, Path]]:
-        out: dict[tuple[str, str], dict[int, Path]] = {}
+    def run(self, jobs: list[TrainJob], desc: str) -> dict[tuple[str, str], dict[int, Path]]:
+        from experiments.sweep import Unit, run_units
+
+        units = []
         for job in jobs:
             run_dir = self.runs_dir / job.name
-            bar.set_postfix_str(job.name)
             if self.reuse and (run_dir / "model.zip").is_file():
                 self.durations[job.name] = _read_evaluations(run_dir)[-1]["wall_time_s"]
             else:
-                if run_dir.exists():
-                    shutil.rmtree(run_dir)  # evaluations.csv is appended to: start clean
-                t0 = time.perf_counter()
-                train.main(job.argv(run_dir, self.cfg["n_envs"]))
-                self.durations[job.name] = time.perf_counter() - t0
-            out.setdefault((job.algo, job.env_id), {})[job.seed] = run_dir
-            bar.update(1)
+                args = (dataclasses.asdict(job), str(run_dir), self.cfg["n_envs"])
+                units.append(Unit(job.name, train_run, args))
+        outcomes = run_units(units, self.backend, desc=desc)
+        failed = {o.key: o.error.splitlines()[0] for o in outcomes if not o.ok}
+        if failed:
+            raise RuntimeError(
+                f"{len(failed)} training runs raised (rerun with --reuse to train only those): "
+                + "; ".join(f"{k}: {v}" for k, v in failed.items())
+            )
+        self.durations |= {o.key: o.result for o in outcomes}
+        out: dict[tuple[str, str], dict[int, Path]] = {}
+        for job in jobs:
+            out.setdefault((job.algo, job.env_id), {})[job.seed] = self.runs_dir / job.name
         return out
 
 
@@ -415,6 +445,7 @@ def run_full(
     pretrained_dir: str | Path = PRETRAINED_DIR,
     quick: bool = False,
     reuse: bool = False,
+    backend=None,
 ) -> dict:
     """Train, draw the learning curves and ship the best agents (see the module docstring).
 
@@ -423,24 +454,20 @@ def run_full(
         "files": [...]}``.
     """
     cfg = load_profile_config(config, quick)
-    trainer = _Trainer(cfg, Path(runs_dir), reuse)
+    trainer = _Trainer(cfg, Path(runs_dir), reuse, backend)
     seeds = cfg["seeds"]
-    n_jobs = (len(cfg["fixed"]) + len(cfg["randomized"])) * len(seeds)
     start = time.perf_counter()
-    with tqdm(total=n_jobs, desc="training profile", unit="run", file=sys.stderr) as bar:
-        fixed_jobs = [
-            trainer.job(e["algo"], e["env_id"], s, e["timesteps"])
-            for e in cfg["fixed"]
-            for s in seeds
-        ]
-        fixed = trainer.run(fixed_jobs, bar)
-        best = {e["env_id"]: _best(fixed, e["env_id"]) for e in cfg["fixed"]}
-        random_jobs = [
-            trainer.job(e.get("algo") or best[e["like"]][0], e["env_id"], s, e["timesteps"])
-            for e in cfg["randomized"]
-            for s in seeds
-        ]
-        randomized = trainer.run(random_jobs, bar)
+    fixed_jobs = [
+        trainer.job(e["algo"], e["env_id"], s, e["timesteps"]) for e in cfg["fixed"] for s in seeds
+    ]
+    fixed = trainer.run(fixed_jobs, "training profile: fixed task")
+    best = {e["env_id"]: _best(fixed, e["env_id"]) for e in cfg["fixed"]}
+    random_jobs = [
+        trainer.job(e.get("algo") or best[e["like"]][0], e["env_id"], s, e["timesteps"])
+        for e in cfg["randomized"]
+        for s in seeds
+    ]
+    randomized = trainer.run(random_jobs, "training profile: task families")
     train_time = time.perf_counter() - start
     best |= {e["env_id"]: _best(randomized, e["env_id"]) for e in cfg["randomized"]}
     groups: dict[str, dict] = {"fixed-task": fixed, "randomized": {}, "dexterous": {}}
