@@ -9,6 +9,15 @@ import wag_gym as wg
 
 
 @pytest.fixture(scope="session")
+def ray_instance():
+    """One local Ray instance with 2 CPUs for the session (started on first use, ~4 s)."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+@pytest.fixture(scope="session")
 def task() -> wg.TaskParams:
     return wg.DEFAULT_TASK
 

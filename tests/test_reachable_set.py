@@ -151,6 +151,25 @@ def test_quick_cli_resumes_from_its_records(quick_run, tmp_path):
     assert (out / "records.csv").read_text() == a
 
 
+def _without_wall_times(value):
+    if isinstance(value, dict):
+        times = ("wall_time", "draw_time")
+        return {k: _without_wall_times(v) for k, v in value.items() if k not in times}
+    if isinstance(value, list):
+        return [_without_wall_times(v) for v in value]
+    return value
+
+
+def test_quick_study_on_ray_gives_the_serial_records(quick_run, tmp_path, ray_instance):
+    out = tmp_path / "ray"
+    assert rs.main(["--quick", "--out", str(out), "--no-progress", "--ray"]) == 0
+    serial = rs.read_records(quick_run / "records.jsonl")
+    on_ray = rs.read_records(out / "records.jsonl")
+    assert [r["seed"] for r in on_ray] == [r["seed"] for r in serial]
+    assert _without_wall_times(on_ray) == _without_wall_times(serial)
+    assert "ray (" in (out / "table.md").read_text()
+
+
 def test_a_record_without_a_lever_is_completed_with_that_lever_only(quick_run, tmp_path):
     """A record written before (vii) existed: only (vii) runs, the earlier levers are kept and
     the record ends exactly as a fresh run's (its wall time aside)."""

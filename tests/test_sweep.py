@@ -119,14 +119,11 @@ def test_random_policy_episodes_do_not_depend_on_the_episodes_before_them():
 
 
 @pytest.fixture(scope="module")
-def ray_instance():
-    ray = pytest.importorskip("ray")
+def ray_with_this_module(ray_instance):
+    """This test module is not importable on the workers: its unit functions travel by value."""
     cloudpickle = pytest.importorskip("ray.cloudpickle")
-    # this test module is not importable on the workers: its unit functions travel by value
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield ray
-    ray.shutdown()
+    return ray_instance
 
 
 def test_ray_sweep_gives_the_serial_records_bit_for_bit(ray_instance, quick_sweep, tmp_path):
@@ -143,13 +140,13 @@ def test_ray_sweep_gives_the_serial_records_bit_for_bit(ray_instance, quick_swee
     assert len(lines) == 3 and all(d["ok"] for d in lines)
 
 
-def test_ray_sweep_records_a_failing_unit_and_runs_the_rest(ray_instance, tmp_path):
+def test_ray_sweep_records_a_failing_unit_and_runs_the_rest(ray_with_this_module, tmp_path):
     log = tmp_path / "calls.txt"
     out = run_units(_units([2, -3, 5], log), Backend(ray=True, workers=2), progress=False)
     assert [o.ok for o in out] == [True, False, True] and [o.result for o in out] == [4, None, 25]
     assert "ValueError: negative input -3" in out[1].error
     assert sorted(_calls(log)) == [-3, 2, 5]
-    assert ray_instance.is_initialized()  # an instance the caller started stays up
+    assert ray_with_this_module.is_initialized()  # an instance the caller started stays up
 
 
 def test_sweep_report_names_failures():
