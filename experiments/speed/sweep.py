@@ -195,8 +195,9 @@ def _markdown(s: dict, cfg: dict) -> str:
     lines = [
         "# A benchmark sweep in process and on Ray",
         "",
-        f"`python -m experiments.speed.sweep{' --quick' if s['quick'] else ''} --workers "
-        f"{s['workers']}` at commit {m['commit']}, {s['date']}, on {m['platform']} "
+        f"`python -m experiments.speed.sweep{' --quick' if s['quick'] else ''} --config "
+        f"{s['config']} --workers {s['workers']}` at commit {m['commit']}, {s['date']}, on "
+        f"{m['platform']} "
         f"({m['processor']}, {m['cpus']} CPUs, Python {m['python']}). Config `{s['config']}` "
         f"(sha256 {s['config_sha256'][:12]}): {policies} on `{cfg['env']}`, physics "
         f"`{cfg['physics']}`, the default task and {cfg['task_set']}: {s['units']} units "
