@@ -17,7 +17,10 @@
 * :mod:`experiments.hybrid_toy` - HybridPPO against the argmax Box encoding on the hybrid toy
   (``results/hybrid_toy``);
 * :mod:`experiments.figures` - the figures (transition graph, snapshots, forces);
-* :mod:`experiments.speed` - the speed benchmarks (inverse problem, environment, planner);
+* :mod:`experiments.sweep` - the experiments' independent units (an episode, a draw, a training
+  run) in process or as Ray tasks (``--ray``, ``--ray-address``), stored as they finish;
+* :mod:`experiments.speed` - the speed benchmarks (inverse problem, environment, planner, a
+  sweep serial against Ray: ``results/sweep``, ``results/sweep_dexterous``);
 * :mod:`experiments.stress` - memory and robustness under many resets and steps.
 
 Configs live in ``experiments/configs/`` and are read by the one loader
