@@ -216,7 +216,17 @@ def _ray_outcomes(units: list[Unit], backend: Backend, done: Callable[[UnitOutco
             kwargs["address"] = backend.address
         else:
             kwargs["num_cpus"] = backend.workers
-        ray.init(**kwargs)
+        try:
+            ray.init(**kwargs)
+        except Exception as exc:  # noqa: BLE001 - Ray raises ConnectionError, RuntimeError, ...
+            first = (str(exc).splitlines() or [type(exc).__name__])[0]
+            where = f"join the Ray cluster at {backend.address!r}" if backend.address else (
+                "start a local Ray instance")  # fmt: skip
+            raise ValueError(
+                f"cannot {where} ({type(exc).__name__}: {first}); start one with 'ray start "
+                "--head' on the head node, and where it uses token authentication set "
+                "RAY_AUTH_MODE=token with its token (ray get-auth-token) here too"
+            ) from None
     try:
         remote = ray.remote(num_cpus=backend.cpus_per_unit, max_retries=0)(call_unit)
         pending = {remote.remote(u.fn, u.args): u for u in units}
