@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import yaml
 
 from wag_gym.envs import ENV_IDS
@@ -36,6 +37,7 @@ __all__ = [
     "RunSettings",
     "EvalSettings",
     "parse_overrides",
+    "MISMATCH_LAYER",
     "resolve_config",
     "split_config",
     "run_settings",
@@ -176,10 +178,18 @@ def parse_overrides(items: Sequence[str]) -> list[tuple[str, Any]]:
     return out
 
 
+#: What a mismatch id's config gets over ``default`` (see :func:`resolve_config`).
+MISMATCH_LAYER = {"env_kwargs": {"physics": "pybullet"}, "eval": {"physics": "pybullet"}}
+
+
 def resolve_config(
     algo: str, env_id: str, path: str | Path | None = None, overrides: Sequence = ()
 ) -> dict:
     """The resolved config: ``default`` <- section ``env_id`` <- ``overrides``.
+
+    A mismatch id (registered with ``mismatch=True``: its plant draw lives only in PyBullet, so
+    ``physics="model"`` would train on the model's world) gets :data:`MISMATCH_LAYER`
+    (``physics="pybullet"`` for training and evaluation) over ``default``, under its section.
 
     Args:
         algo: The algorithm (its file ``agents/configs/{algo}.yaml`` unless ``path``).
@@ -198,7 +208,10 @@ def resolve_config(
     bad = sorted(set(data) - {"default", *ENV_IDS})
     if bad:
         raise UsageError(f"config file {str(path)!r}: sections {bad} are not 'default' or env ids")
-    config = deep_merge(data.get("default") or {}, data.get(canonical_id(env_id)) or {})
+    config = data.get("default") or {}
+    if gym.spec(canonical_id(env_id)).kwargs.get("mismatch"):
+        config = deep_merge(config, MISMATCH_LAYER)
+    config = deep_merge(config, data.get(canonical_id(env_id)) or {})
     for key, value in overrides:
         node = config
         *parents, leaf = key.split(".")

@@ -241,7 +241,10 @@ def test_committed_configs_resolve_for_every_allowed_id(algo):
     spec = sb3.ALGOS[algo]
     for env_id in spec.env_ids:
         settings, hyper = agent_config.split_config(spec, agent_config.resolve_config(algo, env_id))
-        assert settings.env_kwargs["physics"] == "model" and "learning_rate" in hyper
+        # the mismatch ids train and evaluate where their plant draw lives: PyBullet
+        physics = "pybullet" if "Mismatch" in env_id else "model"
+        assert settings.env_kwargs["physics"] == physics == settings.eval.physics, env_id
+        assert "learning_rate" in hyper
 
 
 def test_config_file_sections_must_be_env_ids(tmp_path):

@@ -51,3 +51,10 @@ WholeArmGraspDexterousDiscrete-v0:
   ent_coef: 0.01
   eval:
     n_episodes: 12
+
+# The dexterous tier under model-plant mismatch, closed loop: the tier's settings (a mismatch id
+# trains and evaluates in PyBullet, where the plant draw lives: agents.config.MISMATCH_LAYER).
+WholeArmGraspDexterousMismatchDiscrete-v0:
+  ent_coef: 0.01
+  eval:
+    n_episodes: 12

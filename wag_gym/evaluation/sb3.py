@@ -53,20 +53,37 @@ __all__ = [
     "versions",
 ]
 
-BOX_IDS = ("WholeArmGraspBox-v0", "WholeArmGraspRandomBox-v0", "WholeArmGraspDexterousBox-v0")
+# The mismatch ids train in PyBullet (the model never sees the plant draw): their sections of
+# agents/configs/*.yaml set physics="pybullet" for training and evaluation.
+BOX_IDS = (
+    "WholeArmGraspBox-v0",
+    "WholeArmGraspRandomBox-v0",
+    "WholeArmGraspDexterousBox-v0",
+    "WholeArmGraspMismatchBox-v0",
+    "WholeArmGraspDexterousMismatchBox-v0",
+)
 DISCRETE_IDS = (
     "WholeArmGraspDiscrete-v0",
     "WholeArmGraspRandomDiscrete-v0",
     "WholeArmGraspDexterousDiscrete-v0",
+    "WholeArmGraspMismatchDiscrete-v0",
+    "WholeArmGraspDexterousMismatchDiscrete-v0",
 )
 #: The parameterized encoding's ids (one Box of parameters per mode).
-PARAM_IDS = ("WholeArmGraspParam-v0", "WholeArmGraspDexterousParam-v0")
+PARAM_IDS = (
+    "WholeArmGraspParam-v0",
+    "WholeArmGraspDexterousParam-v0",
+    "WholeArmGraspMismatchParam-v0",
+    "WholeArmGraspDexterousMismatchParam-v0",
+)
 #: The ids with a hybrid action space: the parameterized encoding and the native ``Tuple``.
 HYBRID_IDS = (
     *PARAM_IDS,
     "WholeArmGrasp-v0",
     "WholeArmGraspRandom-v0",
     "WholeArmGraspDexterous-v0",
+    "WholeArmGraspMismatch-v0",
+    "WholeArmGraspDexterousMismatch-v0",
 )
 
 

@@ -61,3 +61,43 @@ WholeArmGraspDexterousBox-v0:
     - 64
     - 64
     log_std_init: -0.5
+WholeArmGraspMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0007
+  n_steps: 16
+  gamma: 1.0
+  gae_lambda: 1.0
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  normalize_advantage: true
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -0.5
+WholeArmGraspDexterousMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0007
+  n_steps: 16
+  gamma: 1.0
+  gae_lambda: 1.0
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  normalize_advantage: true
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -0.5

@@ -73,3 +73,51 @@ WholeArmGraspDexterousDiscrete-v0:
     net_arch:
     - 64
     - 64
+WholeArmGraspMismatchDiscrete-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0005
+  buffer_size: 50000
+  learning_starts: 1000
+  batch_size: 64
+  tau: 1.0
+  gamma: 0.99
+  train_freq: 4
+  gradient_steps: 1
+  target_update_interval: 1000
+  exploration_fraction: 0.3
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.05
+  max_grad_norm: 10
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+WholeArmGraspDexterousMismatchDiscrete-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0005
+  buffer_size: 50000
+  learning_starts: 1000
+  batch_size: 64
+  tau: 1.0
+  gamma: 0.99
+  train_freq: 4
+  gradient_steps: 1
+  target_update_interval: 1000
+  exploration_fraction: 0.3
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.05
+  max_grad_norm: 10
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64

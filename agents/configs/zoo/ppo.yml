@@ -67,3 +67,47 @@ WholeArmGraspDexterousBox-v0:
     - 64
     - 64
     log_std_init: -0.5
+WholeArmGraspMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0003
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 10
+  gamma: 1.0
+  gae_lambda: 1.0
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -0.5
+WholeArmGraspDexterousMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0003
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 10
+  gamma: 1.0
+  gae_lambda: 1.0
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -0.5

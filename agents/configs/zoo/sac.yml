@@ -61,3 +61,43 @@ WholeArmGraspDexterousBox-v0:
     net_arch:
     - 128
     - 128
+WholeArmGraspMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0003
+  buffer_size: 50000
+  learning_starts: 1000
+  batch_size: 128
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+WholeArmGraspDexterousMismatchBox-v0:
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: false
+  env_kwargs:
+    physics: pybullet
+  learning_rate: 0.0003
+  buffer_size: 50000
+  learning_starts: 1000
+  batch_size: 128
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
