@@ -34,6 +34,13 @@ model-plant draws of a ``mismatch`` env; with ``env_seed_stride`` each task its 
 config's (e.g. ``{feedback: closed}`` for a closed-loop row beside the open-loop ones).
 :func:`normalize_config` and :func:`evaluate_entries` are the pieces other pipelines reuse
 (:mod:`experiments.closed_loop`).
+
+Every episode is one unit of :func:`experiments.sweep.run_units` (its policy, policy seed, task
+and env seed travel with it, and a fresh env runs it): in process by default, as Ray tasks with
+``--ray`` (a local instance, ``--workers`` CPUs) or ``--ray-address`` (a cluster), with the same
+records either way. Each episode's record is appended to ``OUT/units.jsonl`` as it finishes;
+``--resume`` keeps those whose unit is unchanged. An episode that raises is left out of the
+table and named in its header; the others run.
 """
 
 from __future__ import annotations
