@@ -373,7 +373,7 @@ def plot_forces(
     (eq. 19). Switching times are dashed vertical lines.
 
     Args:
-        task: Task parameters (``mu``).
+        task: Task parameters (each link's friction coefficient, ``link_friction``).
         plan: The plan.
         path: Output PNG.
         executed: Optional executions (objects with ``t`` of n instants and ``tau`` of n - 1
@@ -416,14 +416,16 @@ def plot_forces(
         vt = np.where(in_contact[:, k], plan.slip_velocity[:, k], np.nan)
         axes[1].plot(t, fn, color=c, lw=1.4, label=f"f_N {LINK_NAMES[k]}")
         axes[2].plot(t, ft, color=c, lw=1.4, label=f"f_T {LINK_NAMES[k]}")
-        axes[2].plot(
-            t, task.mu * fn, color=c, lw=0.9, ls=":", label=f"\u00b1\u03bc f_N {LINK_NAMES[k]}"
-        )
-        axes[2].plot(t, -task.mu * fn, color=c, lw=0.9, ls=":")
+        mu = task.link_friction[k]  # the link's own coefficient (docs/modeling.md §4)
+        axes[2].plot(t, mu * fn, color=c, lw=0.9, ls=":", label=f"\u00b1\u03bc f_N {LINK_NAMES[k]}")
+        axes[2].plot(t, -mu * fn, color=c, lw=0.9, ls=":")
         axes[3].plot(t, vt, color=c, lw=1.4, label=f"v_T {LINK_NAMES[k]}")
     axes[1].set_ylabel("normal force f_N [N]")
+    mus = sorted(set(task.link_friction))
     axes[2].set_ylabel(
-        f"tangential force f_T [N]\n(bound \u00b1\u03bc f_N, \u03bc = {task.mu:.3g})"
+        "tangential force f_T [N]\n(bound \u00b1\u03bc f_N, \u03bc = "
+        + "/".join(f"{v:.3g}" for v in mus)
+        + ")"
     )
     axes[3].set_ylabel("slip velocity v_T [m/s]")
     axes[3].set_xlabel("t [s]")

@@ -251,7 +251,8 @@ def sliding_diagnostics(
 
     def utilisation(seg, row: int) -> list[float]:
         fn, ft = seg.f_n[row, [1, 3]], seg.f_t[row, [1, 3]]
-        return [float(abs(t) / (task.mu * n)) if n > 0 else float("nan") for n, t in zip(fn, ft)]
+        mu = [task.link_friction[k] for k in (1, 3)]
+        return [float(abs(t) / (m * n)) if n > 0 else float("nan") for n, t, m in zip(fn, ft, mu)]
 
     after = []
     for s in _grid(0.1, task.t_goal):

@@ -18,7 +18,9 @@ section 3) by a reproducible procedure, which randomized tasks reuse:
    in the all-rolling mode ``-R-R`` with friction to spare: the smallest friction coefficient
    for which a force solution of eq. 12 with ``f_N >= 0`` exists (bisection on ``mu`` with the
    interval test of eq. 32) must not exceed ``mu / (1 + friction_margin)``, and (22)-(28) must
-   hold.
+   hold. With per-link friction (``TaskParams.link_mu``) the test is eq. 32 at rest with each
+   contact's pyramid (eq. 4-5) at its own link's ``mu / (1 + friction_margin)``, which is the
+   same test when all links have one ``mu``.
 5. **Choice.** The admissible pairs are ranked by their static torque ``tau^T tau`` (the cost
    integrand of eq. 31 at t = 0). The first, in that order, whose all-rolling single-segment
    plan ``-R-R`` over ``[0, t_goal]`` stays feasible to the goal is chosen; if none does, the one
@@ -36,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wag_gym.mechanics.assembly import assemble, friction_matrix
+from wag_gym.mechanics.assembly import assemble, friction_matrix, mode_friction_matrix
 from wag_gym.mechanics.contact import CF_GAP, CF_S, N_FIELDS, capsule_gap, contact_kinematics
 from wag_gym.mechanics.forces import FORCE_OK, solve_forces_closed_form
 from wag_gym.mechanics.hand import hand_dynamics, link_points
@@ -56,7 +58,9 @@ class Grasp:
         theta: Joint angles [rad], shape (4,).
         contact_points: Contact points of the two distal links in the hand frame, shape (2, 2).
         contact_positions: Contact positions along the distal links from the knuckles [m].
-        mu_required: Smallest friction coefficient that holds the object statically.
+        mu_required: Smallest friction coefficient that holds the object statically, the same
+            at both contacts (:func:`required_friction`; with ``link_mu`` it is not the
+            admissibility test, which uses each link's own coefficient).
         static_torque: Joint torques holding the object at rest (min-norm forces, eq. 32).
         clearances: Capsule distance of the two proximal links to the object [m].
         n_candidates: How many admissible finger-pair candidates were compared.
@@ -74,13 +78,18 @@ class Grasp:
     rolling_reach: float
 
 
+def _link_mu(task: TaskParams) -> np.ndarray:
+    """The per-link friction coefficients of ``task`` as the kernels take them, shape (4,)."""
+    return np.array(task.link_friction)
+
+
 def _static_terms(task: TaskParams, theta: np.ndarray, mode: ContactMode):
     p = task.packed()
     q = np.asarray(task.q_start)
     C = np.zeros((4, N_FIELDS))
     for k in mode.contacts:
         contact_kinematics(p, q, np.zeros(3), theta, np.zeros(4), k, C[k])
-    GA, JA, GAmu, JAmu, _, _, _ = assemble(mode.codes, C, np.ones(4), task.mu)
+    GA, JA, GAmu, JAmu, _, _, _ = assemble(mode.codes, C, np.ones(4), _link_mu(task))
     Mo = np.array([task.object_mass, task.object_mass, task.object_inertia])
     go = np.array([task.object_mass * task.gravity[0], task.object_mass * task.gravity[1], 0.0])
     return p, C, GA, JA, GAmu, JAmu, Mo, go
@@ -91,8 +100,9 @@ def required_friction(
 ) -> float:
     """Smallest friction coefficient holding the object at rest with all contacts rolling.
 
-    Bisection on ``mu`` over the feasibility of eq. 32 with ``q_ddot = 0``. Returns ``inf`` when
-    no friction up to ``mu_max`` suffices.
+    Bisection on ``mu`` over the feasibility of eq. 32 with ``q_ddot = 0``, one ``mu`` at every
+    contact: a property of the grasp's geometry, independent of the task's friction (``mu`` and
+    ``link_mu``). Returns ``inf`` when no friction up to ``mu_max`` suffices.
     """
     mode = ContactMode.parse(mode)
     _, _, GA, _, _, _, _, go = _static_terms(task, theta, mode)
@@ -271,7 +281,7 @@ def admissible_grasps(
         )
     sols = [_finger_solutions(task, f, n_points, s_margin, clearance) for f in (0, 1)]
     mode = ContactMode("-R-R")
-    mu_limit = task.mu / (1.0 + friction_margin)
+    mu_limit = _link_mu(task) / (1.0 + friction_margin)  # per link, step 4
     settings = SolverSettings().vector()
     ranked = []
     for th1, th2 in itertools.product(*sols):
@@ -285,23 +295,30 @@ def admissible_grasps(
         ):
             continue
         p, C, GA, JA, GAmu, JAmu, Mo, go = _static_terms(task, theta, mode)
-        # mu_required <= mu_limit  <=>  eq. 32 at rest is feasible with friction mu_limit
-        if solve_forces_closed_form(GA, friction_matrix(0, 2, mu_limit), -go, 0, 2)[1] != FORCE_OK:
+        # eq. 32 at rest is feasible with each link's friction reduced by the margin (with one mu
+        # for every link: mu_required <= mu / (1 + friction_margin))
+        B_limit = mode_friction_matrix(mode.codes, mu_limit)
+        if solve_forces_closed_form(GA, B_limit, -go, 0, 2)[1] != FORCE_OK:
             continue
         Ma, ga = hand_dynamics(p, theta, np.zeros(4))
         code, _, _ = condition_checks(GA, JA, GAmu, JAmu, Ma, Mo, settings)
         if code != 0:
             continue
-        f, status, _ = solve_forces_closed_form(GAmu, friction_matrix(0, 2, task.mu), -go, 0, 2)
+        B = mode_friction_matrix(mode.codes, _link_mu(task))
+        f, status, _ = solve_forces_closed_form(GAmu, B, -go, 0, 2)
         if status != FORCE_OK:
             continue
         tau = ga + JAmu.T @ f
         ranked.append((float(tau @ tau), len(ranked), theta, tau, C.copy()))
     if not ranked:
+        limit = (
+            f"mu_required <= {mu_limit[0]:.3g}"
+            if task.link_mu is None
+            else "the links' friction " + ", ".join(f"{v:.3g}" for v in mu_limit)
+        )
         raise ValueError(
             f"no admissible initial grasp for this task: {len(sols[0])} and {len(sols[1])} "
-            f"single-finger solutions, none of whose pairs holds the object with "
-            f"mu_required <= {mu_limit:.3g}"
+            f"single-finger solutions, none of whose pairs holds the object with {limit}"
         )
     ranked.sort(key=lambda c: (c[0], c[1]))
     return tuple(
@@ -332,7 +349,8 @@ def initial_grasp(
         n_points: Number of candidate contact points per finger on the ellipse.
         s_margin: Minimum distance of a contact from either end of the distal link [m].
         clearance: Minimum capsule distance of a proximal link from the object [m].
-        friction_margin: Required ``mu / mu_required - 1``.
+        friction_margin: Required ``mu / mu_required - 1`` (with ``link_mu``: eq. 32 at rest
+            must hold with every link's coefficient divided by ``1 + friction_margin``).
         reach_dt: Time step of the all-rolling plans that rank the candidates (step 5); coarser
             than the task's for speed (RK4 is accurate enough to tell how far a plan gets), at
             most ``t_goal / 10`` (so at most ``t_goal / task.dt`` steps, bounded by

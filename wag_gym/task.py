@@ -125,8 +125,15 @@ class TaskParams:
         object_mass: Object mass [kg]. Paper: 3.00 kg. Admissible: (0, 100] kg.
         object_inertia: Object inertia about its centre [kg m^2]. Paper: 4.25e-2, which equals
             ``m (a^2 + b^2) / 4`` (docs/modeling.md). Admissible: (0, 100] kg m^2.
-        mu: Coulomb friction coefficient at every contact. Paper: 0.2. Admissible: [0, 2] (0:
-            frictionless, which admits no initial grasp; the same range would hold per link).
+        mu: Coulomb friction coefficient at every contact (of every link when ``link_mu`` is
+            None). Paper: 0.2. Admissible: [0, 2] (0: frictionless, which admits no initial
+            grasp).
+        link_mu: Per-link Coulomb coefficients ``(f1l1, f1l2, f2l1, f2l2)`` (link numbering
+            above), or None: every link has ``mu``, bit for bit as without the field. Not in the
+            paper (one ``mu`` for every contact); issue 14's padded distal link and smooth
+            proximal one. A contact's friction pyramid (eq. 4-5) and, when it slides, its
+            friction force (eq. 9-11, 19) use its own link's value (docs/modeling.md §4).
+            When set, ``mu`` is not used by the model. Admissible: each in [0, 2], as ``mu``.
         gravity: Gravity acceleration in the hand frame ``(g_x, g_z)`` [m/s^2]. Default
             ``(0, 9.81)``: away from the palm (docs/modeling.md). Admissible: norm at most
             :data:`MAX_GRAVITY` (100 m/s^2, about 10 g), any direction.
@@ -159,6 +166,7 @@ class TaskParams:
     t_goal: float = 2.0
     dt: float = 1e-3
     initial_contacts: tuple[int, ...] = field(default=(1, 3))
+    link_mu: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -178,6 +186,20 @@ class TaskParams:
         object.__setattr__(self, "mu", _finite("mu", self.mu))
         if self.mu < 0.0:
             raise ValueError(f"mu must be >= 0, got {self.mu!r} (admissible: {_range_text('mu')})")
+        if self.link_mu is not None:
+            try:
+                link_mu = _vector("link_mu", self.link_mu, 4)
+            except ValueError as exc:
+                raise ValueError(
+                    f"{exc} (one coefficient per link 0..3, each in {_range_text('mu')}, or None)"
+                ) from None
+            for value in link_mu:
+                if not ADMISSIBLE["mu"][0] <= value <= ADMISSIBLE["mu"][1]:
+                    raise ValueError(
+                        f"link_mu = {self.link_mu!r}: {value!r} is outside the admissible range "
+                        f"{_range_text('mu')} of each link's friction coefficient"
+                    )
+            object.__setattr__(self, "link_mu", link_mu)
         if self.dt > self.t_goal / 10:
             raise ValueError(f"dt={self.dt} must be at most t_goal/10 = {self.t_goal / 10}")
         for name in ADMISSIBLE:
@@ -245,6 +267,11 @@ class TaskParams:
         h = 0.5 * self.palm_length
         return np.array([[-h, 0.0], [h, 0.0]])
 
+    @property
+    def link_friction(self) -> tuple[float, float, float, float]:
+        """The friction coefficient of each link 0..3: ``link_mu``, or ``mu`` at every link."""
+        return (self.mu,) * 4 if self.link_mu is None else self.link_mu
+
     def replace(self, **changes) -> TaskParams:
         """A copy with some fields changed (validated like the constructor)."""
         return dataclasses.replace(self, **changes)
@@ -262,17 +289,18 @@ class TaskParams:
         p[P_A], p[P_B] = self.semi_axes
         p[P_MO] = self.object_mass
         p[P_IO] = self.object_inertia
-        p[P_MU] = self.mu
+        p[P_MU : P_MU + 4] = self.link_friction
         p[P_R] = self.link_radius
         p[P_GX], p[P_GZ] = self.gravity
         return p
 
 
-# Layout of TaskParams.packed(); per-link entries are indexed by link 0..3.
+# Layout of TaskParams.packed(); per-link entries (P_LEN, P_MASS, P_INERTIA, P_COM, P_MU) are
+# indexed by link 0..3.
 P_LEN, P_MASS, P_INERTIA, P_COM = 0, 4, 8, 12
 P_BASE_X, P_BASE_Z = 16, 18
-P_A, P_B, P_MO, P_IO, P_MU, P_R, P_GX, P_GZ = 20, 21, 22, 23, 24, 25, 26, 27
-_N_PACKED = 28
+P_A, P_B, P_MO, P_IO, P_MU, P_R, P_GX, P_GZ = 20, 21, 22, 23, 24, 28, 29, 30
+_N_PACKED = 31
 
 
 DEFAULT_TASK = TaskParams()

@@ -15,8 +15,9 @@ object mass              x U(0.85, 1.15)         a grasped object's mass is rare
                                                  better than +-15 % (the issue's figure)
 object inertia           x U(0.85, 1.15),        its mass distribution independently of its mass
                          independent of the mass (a non-uniform fill)
-friction ``mu``          x U(0.75, 1.25)         +-25 %: Coulomb friction of a pad on an object
-                                                 varies by this much with surface and wear
+friction ``mu``          x U(0.75, 1.25), one    +-25 %: Coulomb friction of a pad on an object
+                         factor for every link   varies by this much with surface and wear
+                         (``mu`` and ``link_mu``)
 link radius              + U(-2, 2) mm, all four a finger cover's thickness, its compression
                          links alike             under load (+-2 mm of the 10 mm capsule)
 joint damping            U(0, 0.05) N m s/rad    viscous friction of a small geared joint; at
@@ -109,7 +110,8 @@ class PlantDraw:
     Attributes:
         object_mass_scale: Factor on the object mass.
         object_inertia_scale: Factor on the object inertia.
-        mu_scale: Factor on the friction coefficient.
+        mu_scale: Factor on the friction coefficient, every link's alike (``mu`` and, when set,
+            each of ``link_mu``).
         link_radius_offset: Added to the link radius [m].
         joint_damping: Viscous damping of each joint [N m s/rad], shape (4,) as a tuple.
         torque_noise_relative: Standard deviation of the torque noise relative to the torque.
@@ -127,12 +129,16 @@ class PlantDraw:
     noise_seed: int
 
     def plant_task(self, task: TaskParams) -> TaskParams:
-        """The plant's task: ``task`` with the drawn object mass, inertia, friction and link
-        radius (everything else, the poses and the time step among them, unchanged)."""
+        """The plant's task: ``task`` with the drawn object mass, inertia, friction (every
+        link's coefficient times ``mu_scale``) and link radius (everything else, the poses and
+        the time step among them, unchanged)."""
         return task.replace(
             object_mass=task.object_mass * self.object_mass_scale,
             object_inertia=task.object_inertia * self.object_inertia_scale,
             mu=task.mu * self.mu_scale,
+            link_mu=(
+                None if task.link_mu is None else tuple(v * self.mu_scale for v in task.link_mu)
+            ),
             link_radius=task.link_radius + self.link_radius_offset,
         )
 

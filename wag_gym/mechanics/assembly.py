@@ -8,6 +8,12 @@ sliding and rolling contacts each in link order. The rows of ``J_A`` and columns
 follow the same order (eq. 18); the sliding substitution ``f_TS = U_TS f_NS`` with
 ``U_TS = -mu sign(v_TS)`` (eq. 9-11, planar) gives ``G_Amu``, ``J_Amu`` (eq. 12-13).
 
+The friction coefficient ``mu`` is a scalar (every contact) or one per link, shape (4,)
+(``TaskParams.link_friction``; docs/modeling.md §4): each contact then uses its own link's
+value, in ``U_TS`` and in the pyramid rows of ``B_mu``. Both forms go through ``np.ones(n) *
+mu``, which is ``mu`` exactly, so a scalar and four equal values give the same matrices bit for
+bit.
+
 ``B_mu`` (eq. 7) is used with ``U_R = diag(+mu)``: the printed ``diag(-mu)`` would demand
 ``f_T >= mu f_N`` and ``f_T <= -mu f_N`` at once; the intended constraint is eq. 4-6. The rows
 ``f_NR >= 0`` of eq. 6 are included explicitly (they are implied by the pyramid rows only for
@@ -30,6 +36,7 @@ __all__ = [
     "sliding_substitution",
     "assemble",
     "friction_matrix",
+    "mode_friction_matrix",
     "lcp_matrix",
 ]
 
@@ -96,14 +103,19 @@ def constraint_rows(codes, C):
 
 @njit(cache=True, error_model="numpy")
 def sliding_substitution(codes, C, slip, mu, GA, JA):
-    """``G_Amu``, ``J_Amu`` of eq. 12-13: sliding columns ``G_NS + G_TS U_TS`` (eq. 9-11)."""
+    """``G_Amu``, ``J_Amu`` of eq. 12-13: sliding columns ``G_NS + G_TS U_TS`` (eq. 9-11).
+
+    ``U_TS = -mu_k sign(v_TS)`` with ``mu_k`` the sliding link's coefficient (``mu``: a scalar
+    or per link, shape (4,)).
+    """
+    mu_link = np.ones(4) * mu
     GAmu = GA.copy()
     JAmu = JA.copy()
     i = 0
     for k in range(4):
         if codes[k] != SLIDE:
             continue
-        u = -mu * slip[k]
+        u = -mu_link[k] * slip[k]
         for r in range(3):
             GAmu[r, i] += u * C[k, CF_GT + r]
         for c in range(4):
@@ -120,7 +132,7 @@ def assemble(codes, C, slip, mu):
         codes: Mode codes per link (0 none, 1 rolling, 2 sliding).
         C: Contact records, shape (4, N_FIELDS) (:func:`contact_kinematics`).
         slip: Sliding direction per link (+-1), used for sliding links only (eq. 10).
-        mu: Friction coefficient.
+        mu: Friction coefficient, a scalar (every link) or per link, shape (4,).
 
     Returns:
         ``(G_A, J_A, G_Amu, J_Amu, bias, vel, gap)``: matrices of shapes (3, m), (m, 4), (3, m),
@@ -136,9 +148,17 @@ def assemble(codes, C, slip, mu):
 def friction_matrix(n_s, n_r, mu):
     """``B_mu`` of eq. 7 (with the sign of ``U_R`` corrected and eq. 6 rows for rolling normals).
 
+    Args:
+        n_s: Number of sliding contacts.
+        n_r: Number of rolling contacts.
+        mu: Friction coefficient, a scalar (every rolling contact) or one per rolling contact,
+            shape (n_r,), in the order of ``f_A`` (link order; :func:`mode_friction_matrix`
+            picks them from per-link coefficients).
+
     Returns:
         Matrix of shape (n_s + 3 n_r, n_s + 2 n_r); ``B_mu f_A >= 0`` is eq. 4-6.
     """
+    mu_r = np.ones(n_r) * mu
     m = n_s + 2 * n_r
     B = np.zeros((n_s + 3 * n_r, m))
     for i in range(n_s):
@@ -147,11 +167,31 @@ def friction_matrix(n_s, n_r, mu):
         iN = n_s + j
         iT = n_s + n_r + j
         B[n_s + j, iN] = 1.0  # f_N >= 0 (eq. 6)
-        B[n_s + n_r + j, iN] = mu  # mu f_N + f_T >= 0 (eq. 4)
+        B[n_s + n_r + j, iN] = mu_r[j]  # mu f_N + f_T >= 0 (eq. 4)
         B[n_s + n_r + j, iT] = 1.0
-        B[n_s + 2 * n_r + j, iN] = mu  # mu f_N - f_T >= 0 (eq. 4)
+        B[n_s + 2 * n_r + j, iN] = mu_r[j]  # mu f_N - f_T >= 0 (eq. 4)
         B[n_s + 2 * n_r + j, iT] = -1.0
     return B
+
+
+@njit(cache=True, error_model="numpy")
+def mode_friction_matrix(codes, mu):
+    """``B_mu`` of eq. 7 for a mode, each rolling contact's pyramid (eq. 4-5) with its own link's
+    coefficient.
+
+    Args:
+        codes: Mode codes per link (0 none, 1 rolling, 2 sliding).
+        mu: Friction coefficient, a scalar (every link) or per link, shape (4,).
+
+    Returns:
+        :func:`friction_matrix` of the mode.
+    """
+    links, _, n_s, n_r = row_layout(codes)
+    mu_link = np.ones(4) * mu
+    mu_r = np.empty(n_r)
+    for j in range(n_r):
+        mu_r[j] = mu_link[links[n_s + j]]
+    return friction_matrix(n_s, n_r, mu_r)
 
 
 @njit(cache=True, error_model="numpy")

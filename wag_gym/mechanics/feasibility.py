@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from wag_gym.failures import describe_failure
-from wag_gym.mechanics.assembly import assemble, friction_matrix, lcp_matrix, row_layout
+from wag_gym.mechanics.assembly import assemble, lcp_matrix, mode_friction_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_GAP,
     CF_GN,
@@ -129,7 +129,8 @@ def mode_matrices(
         slip = impending_slip(mode.codes, C, q_ddot, theta_dot, rest, settings.vector())
     else:
         slip = np.asarray(slip, dtype=float)
-    GA, JA, GAmu, JAmu, *_ = assemble(mode.codes, C, slip, task.mu)
+    mu = p[P_MU : P_MU + 4]  # per link (docs/modeling.md §4)
+    GA, JA, GAmu, JAmu, *_ = assemble(mode.codes, C, slip, mu)
     Ma, _ = hand_dynamics(p, theta, theta_dot)
     Mo, _ = object_terms(p)
     return ModeMatrices(
@@ -142,7 +143,7 @@ def mode_matrices(
         J_A=JA,
         G_Amu=GAmu,
         J_Amu=JAmu,
-        B_mu=friction_matrix(mode.n_sliding, mode.n_rolling, task.mu),
+        B_mu=mode_friction_matrix(mode.codes, mu),
         A=lcp_matrix(GA, JA, GAmu, JAmu, Mo, Ma),
         slip=slip,
         gaps=C[:, CF_GAP].copy(),
@@ -183,6 +184,8 @@ def mode_verdict(p, codes, C, Ma, qdd, thetad, rest_direction, settings, forces)
     (:func:`assemble`); the rank conditions (24)-(27) and the P-matrix condition (28) on the LCP
     matrix of eq. 21 (:func:`condition_checks`); with ``forces``, the minimum-norm force problem
     of eq. 32 with the right-hand side ``M_o q_ddot - g_o`` (:func:`solve_forces_closed_form`).
+    Every contact uses its own link's friction coefficient (``P_MU``, per link): in ``U_TS`` of
+    a sliding contact (eq. 9-11) and in the pyramid rows (eq. 4-5) of a rolling one.
 
     Args:
         p: Packed task parameters.
@@ -203,14 +206,14 @@ def mode_verdict(p, codes, C, Ma, qdd, thetad, rest_direction, settings, forces)
     code = counting_condition(codes)
     if code != 0:
         return code, np.full(4, np.nan), np.nan
-    mu = p[P_MU]
+    mu = p[P_MU : P_MU + 4]  # per link (docs/modeling.md §4)
     slip = impending_slip(codes, C, qdd, thetad, rest_direction, settings)
     GA, JA, GAmu, JAmu, _, _, _ = assemble(codes, C, slip, mu)
     Mo, go = object_terms(p)
     code, sv, minor = condition_checks(GA, JA, GAmu, JAmu, Ma, Mo, settings)
     if code == 0 and forces:
         _, _, n_s, n_r = row_layout(codes)
-        B = friction_matrix(n_s, n_r, mu)
+        B = mode_friction_matrix(codes, mu)
         _, status, _ = solve_forces_closed_form(GAmu, B, Mo * qdd - go, n_s, n_r)
         code = force_failure_code(status, FAIL_QP)
     return code, sv, minor

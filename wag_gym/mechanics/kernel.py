@@ -13,7 +13,7 @@ from wag_gym.failures import FailureCode
 from wag_gym.mechanics.assembly import (
     assemble,
     constraint_rows,
-    friction_matrix,
+    mode_friction_matrix,
     row_layout,
     sliding_substitution,
 )
@@ -157,7 +157,9 @@ def segment_kernel(
     ``null_speed`` [rad/s] is the null-space target of eq. 33 (``instant.joint_acceleration``).
     With ``stop_on_event`` a touch ends the segment: the touch instant is the last one, with
     the mode unchanged, and the event's ``EV_CHAR`` is 0 (the new link's mode is not chosen);
-    otherwise the touching link joins the mode.
+    otherwise the touching link joins the mode. Friction is per link (``P_MU``): a sliding
+    contact's force ``f_T = -mu_k sign(v_T) f_N`` (eq. 9-11, 19) and a rolling contact's pyramid
+    (eq. 4-5) in the force problem of eq. 32 use the coefficient of the contact's link ``k``.
 
     Returns:
         ``(n, T, Q, QD, QDD, TH, THD, THDD, TAU, FN, FT, VT, GAP, SPOS, BETA, SV, MINOR, MODES,
@@ -195,7 +197,7 @@ def segment_kernel(
     C = np.zeros((4, N_FIELDS))
     free_gap = np.full(4, np.nan)  # capsule distance of links not in contact, at the instant
     Mo, go = object_terms(p)
-    mu = p[P_MU]
+    mu = p[P_MU : P_MU + 4]  # per link (docs/modeling.md §4)
     gap_tol = settings[S_GAP_TOL]
     code = counting_condition(codes)
     n = 0
@@ -226,7 +228,7 @@ def segment_kernel(
         if not ok and code == 0:
             code = 24
         links, kinds, n_s, n_r = row_layout(codes)
-        B = friction_matrix(n_s, n_r, mu)
+        B = mode_friction_matrix(codes, mu)
         f, fstatus, frow = solve_forces_closed_form(GAmu, B, Mo * qdd - go, n_s, n_r)
         tau = matvec(Ma, thdd) + ga + rmatvec(JAmu, f)
 
@@ -248,7 +250,7 @@ def segment_kernel(
             if kinds[r] == 0:
                 FN[i, k] = f[r]
                 if codes[k] == SLIDE:
-                    FT[i, k] = -mu * slip[k] * f[r]
+                    FT[i, k] = -mu[k] * slip[k] * f[r]  # eq. 9-11 on link k
             else:
                 FT[i, k] = f[r]
         for k in range(4):

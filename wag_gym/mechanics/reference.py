@@ -20,7 +20,7 @@ import itertools
 
 import numpy as np
 
-from wag_gym.mechanics.assembly import assemble, friction_matrix, lcp_matrix, row_layout
+from wag_gym.mechanics.assembly import assemble, lcp_matrix, mode_friction_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_BETA,
     CF_GAP,
@@ -151,7 +151,7 @@ def segment_reference(
     codes = codes_in.copy()
     Mo = np.array([p[P_MO], p[P_MO], p[P_IO]])
     go = np.array([p[P_MO] * p[P_GX], p[P_MO] * p[P_GZ], 0.0])
-    mu = p[P_MU]
+    mu = p[P_MU : P_MU + 4]  # per link (docs/modeling.md §4)
     theta, thetad = theta0.copy(), thetad0.copy()
     slip = np.zeros(4)
     events = np.zeros((4, N_EV))
@@ -190,7 +190,7 @@ def segment_reference(
         if code == 0 and minor <= 1e-12:
             code = 28
         links, kinds, n_s, n_r = row_layout(codes)
-        f = solve_forces_qp(GAmu, friction_matrix(n_s, n_r, mu), Mo * qdd - go, solver)
+        f = solve_forces_qp(GAmu, mode_friction_matrix(codes, mu), Mo * qdd - go, solver)
         if f is None:
             code = code or FAIL_QP
             f = np.zeros(len(links))
@@ -215,7 +215,7 @@ def segment_reference(
             if kinds[r] == 0:
                 rows["FN"][i, k] = f[r]
                 if codes[k] == SLIDE:
-                    rows["FT"][i, k] = -mu * slip[k] * f[r]
+                    rows["FT"][i, k] = -mu[k] * slip[k] * f[r]
             else:
                 rows["FT"][i, k] = f[r]
         for k in range(4):

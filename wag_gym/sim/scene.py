@@ -23,8 +23,10 @@ any number of the model. Conventions are those of :mod:`wag_gym.task`:
   the planar constraint; the object's mass matrix is exactly ``diag(m, m, I)``. Its collision
   shape is the convex hull of an elliptic prism of depth :data:`OBJECT_DEPTH` (see *Mesh*).
 * **Materials.** Bullet combines two bodies' coefficients by multiplying them, so the object's
-  lateral friction is 1 and every finger link's is ``task.mu``: every finger-object pair has
-  friction exactly ``mu``. Rolling and spinning friction and restitution are 0 everywhere, as are
+  lateral friction is 1 and finger link ``k``'s is ``task.link_friction[k]`` (``task.mu`` unless
+  the task has per-link ``link_mu``; the palm, which has no collision shape, ``task.mu``): every
+  finger-object pair has friction exactly its link's ``mu`` (docs/modeling.md §4). Rolling
+  and spinning friction and restitution are 0 everywhere, as are
   the multibodies' linear/angular damping (Bullet's default is 0.04) and, unless the scene is
   given ``joint_damping`` (a mismatched plant, :mod:`wag_gym.envs.mismatch`), the joints'; sleeping
   is disabled. The default velocity motors of all 7 joints are switched off (force 0); the
@@ -372,8 +374,9 @@ class GraspScene:
                 angularDamping=0.0,
                 activationState=pybullet.ACTIVATION_STATE_DISABLE_SLEEPING,
             )
-            mu = t.mu if body == self.hand_id else 1.0  # Bullet multiplies the pair's values
             for k in range(-1, n_links):
+                # Bullet multiplies the pair's values: the object's 1 times the link's own mu
+                mu = 1.0 if body != self.hand_id else t.mu if k < 0 else t.link_friction[k]
                 c.changeDynamics(
                     body,
                     k,
