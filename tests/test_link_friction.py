@@ -9,6 +9,7 @@ the force problem (eq. 32) and the energy the sliding contacts dissipate.
 from __future__ import annotations
 
 import hashlib
+import json
 
 import gymnasium as gym
 import numpy as np
@@ -271,3 +272,60 @@ def test_link_mu_from_a_task_file(tmp_path):
     spec.write_text("mu: 0.3\nlink_mu: [0.15, 0.12, 0.25, 0.45]\n")
     task = load_task(str(spec))
     assert task == TASK_PL and task.link_mu == LINK_MU and hash(task) == hash(TASK_PL)
+
+
+# ------------------------------------------------------------------- the lever's experiment
+def test_link_friction_quick_run_writes_its_files(tmp_path, capsys):
+    from experiments import link_friction as lf
+
+    out = tmp_path / "lf"
+    assert lf.main(["--quick", "--out", str(out), "--no-progress"]) == 0
+    assert "# Per-link friction as a lever" in capsys.readouterr().out
+    for name in ("table.md", "summary.json", "records.jsonl"):
+        assert (out / name).stat().st_size > 0, name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["quick"] and s["n_draws"] == 1 and s["machine"]["cpus"] >= 1 and s["wall_time"] > 0
+    assert len(s["config_sha256"]) == 64 and len(s["records_sha256"]) == 64
+    (rec,) = [json.loads(line) for line in (out / "records.jsonl").read_text().splitlines()]
+    assert rec["study_least"] == "rolling_1"  # the quick draw: solved, so the control runs
+    res = rec["frictions"]["padded distal"]
+    assert res["link_mu"] == [rec["mu"], 0.6, rec["mu"], 0.6]
+    assert res["solved_by"] == "modes_grasps" and res["levers"]["modes_grasps"]["plan"]
+    assert rec["controls"]["uniform 0.6"]["link_mu"] == [0.6] * 4
+    assert s["frictions"][0]["solved"] == 1 and s["controls"][0]["runs"] == 1
+    table = (out / "table.md").read_text()
+    assert s["machine"]["commit"] in table and s["config_sha256"][:12] in table
+
+
+def test_link_friction_config_selects_the_studys_hard_draws():
+    from experiments import link_friction as lf
+    from experiments.reachable_set import least_capability, read_records
+    from wag_gym.evaluation.config import load_config
+
+    cfg = lf._check_config(load_config(lf.LINK_FRICTION_CONFIG, lf.CONFIG_KEYS))
+    study = read_records(lf.REPO / cfg["records"])
+    least = [least_capability(r) or lf.UNSOLVED for r in study]
+    chosen = [x for x in least if x in cfg["select"]]
+    assert len(study) == 200 and least.count(lf.UNSOLVED) == 98 and len(chosen) == 111
+    task = lf.link_task(wg.DEFAULT_TASK, "draw", 0.6)
+    assert task.link_mu == (0.2, 0.6, 0.2, 0.6)
+
+
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ("levers: [modes_grasps]", "levers: [event_decisions]", "extends 'modes_grasps'"),
+        ("distal: 0.6}", "distal: 2.5}", "coefficients in [0, 2]"),
+        ("max_draws: 0", "max_draws: -1", "max_draws must be"),
+    ],
+)
+def test_link_friction_bad_config_gives_one_line_error(tmp_path, capsys, old, new, words):
+    from experiments import link_friction as lf
+
+    path = tmp_path / "bad.yaml"
+    text = lf.LINK_FRICTION_CONFIG.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    assert lf.main(["--config", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error:") and words in err and len(err.splitlines()) == 1

@@ -1,0 +1,28 @@
+# Per-link friction as a lever of the reachable set (python -m experiments.link_friction).
+#
+# records: the reachable-set study's records (read only; the study is not rerun). select: the
+# draws to re-solve, by the study's least capability (unsolved: none of its levers). max_draws:
+# the first so many of them in seed order (0: all). frictions: the per-link settings, proximal
+# links 0 and 2 (a number, or draw: the draw's own mu, 0.1-0.4 in the wide family) and distal
+# links 1 and 3 (docs/modeling.md §4 says why these values); controls: settings run only on the
+# draws some setting of frictions solves (every link padded: the level, not the split). levers: capability keys of
+# experiments.reachable_set.CAPABILITIES, tried in order until one solves the draw, with the
+# study's settings from its records except overrides. sizing: how the run was sized (the table
+# quotes it).
+records: results/reachable_set/records.jsonl
+select: [unsolved, event_decisions, redundancy, switch_on_move, regrasp]
+max_draws: 0
+frictions:
+  - {name: padded distal, proximal: draw, distal: 0.6}
+  - {name: padded distal + smooth proximal, proximal: 0.1, distal: 0.6}
+controls:
+  - {name: uniform 0.6, proximal: 0.6, distal: 0.6}
+levers: [modes_grasps]
+overrides: {}
+sizing: >-
+  TO BE MEASURED
+
+# --quick: a tiny run for the tests (deep-merged over the above): one draw that rolling solves in
+# the study, so that the solved path and the control run too
+quick: {select: [rolling_1], max_draws: 1, frictions: [{name: padded distal, proximal: draw, distal: 0.6}],
+        overrides: {grasps: 1, modes_grid: 1.0, modes_grasps: 1, modes_grasps_max_evaluations: 20}}
