@@ -217,6 +217,26 @@ def test_pyramid_decides_feasibility_at_the_switch(grasp_pl, plan_pl):
     assert bad.code == int(wg.FailureCode.OUTSIDE_FRICTION_PYRAMID), bad.condition
 
 
+@pytest.mark.parametrize(
+    "kw, feasible",
+    [
+        ({"mu": 0.2}, False),
+        ({"mu": 0.4}, False),
+        ({"mu": 0.6}, False),
+        ({"link_mu": (0.2, 0.6, 0.2, 0.6)}, False),  # both distal links padded alike
+        ({"link_mu": (0.2, 0.2, 0.2, 0.3)}, True),  # the rolling partner padded
+        ({"link_mu": (0.2, 0.1, 0.2, 0.2)}, True),  # the sliding link smooth
+    ],
+)
+def test_paper_s1r2_needs_unequal_link_friction(grasp, kw, feasible):
+    """docs/modeling.md §4: from the paper's grasp, ``-R-R`` to 1 s then ``-S-R`` fails at the
+    switch with link 3 outside its pyramid for any one mu, and works with unequal ones."""
+    r = wg.evaluate_plan(wg.DEFAULT_TASK.replace(**kw), *PLAN_PL, theta0=grasp.theta)
+    assert r.feasible == feasible, r.failure
+    if not feasible:
+        assert r.failure.code == wg.FailureCode.OUTSIDE_FRICTION_PYRAMID and r.failure.link == 3
+
+
 # ------------------------------------------------------------------- PyBullet and mismatch
 def test_scene_sets_each_links_lateral_friction():
     with GraspScene(TASK_PL) as s:

@@ -24,9 +24,9 @@ The **wide family** (:func:`sample_wide_task`, :func:`seeded_wide_task`) asks
 for more: goal rotations up to +-45 deg, goal shifts up to +-5 cm in x, goals near the palm
 (clearance 0-1 cm) and friction 0.1-0.4, the other ranges as above (:data:`WIDE_RANGES`). It keeps
 every draw that admits an initial grasp, and is **not** filtered by what a plan reaches: it is the
-population of the reachable-set study (``experiments/reachable_set.py``). Per-link friction (a
-padded distal link, a smooth proximal one) needs a per-link ``mu`` in
-:class:`~wag_gym.task.TaskParams`; that is future work.
+population of the reachable-set study (``experiments/reachable_set.py``). Its draws have one
+``mu``; per-link friction (a padded distal link, a smooth proximal one:
+``TaskParams.link_mu``) is measured on the study's draws by ``experiments/link_friction.py``.
 
 The **dexterous tier** (:func:`dexterous_tier`, :func:`dexterous_task`) is a fixed list of wide
 draws, each with the initial grasp it starts from, chosen by ``experiments/dexterous_tier.py``
