@@ -91,7 +91,15 @@ def test_none_is_today_bit_for_bit(mu):
     assert _digest(task) == TODAY[mu]
 
 
-def test_packed_layout():
+def test_packed_layout_keeps_every_earlier_offset():
+    """numba's cache keeps compiled offsets of unchanged modules (wag_gym/task.py): the offsets
+    before per-link friction stay, the per-link mu goes at the end."""
+    from wag_gym import task as t
+
+    before = {"P_LEN": 0, "P_MASS": 4, "P_INERTIA": 8, "P_COM": 12, "P_BASE_X": 16,
+              "P_BASE_Z": 18, "P_A": 20, "P_B": 21, "P_MO": 22, "P_IO": 23, "P_R": 25,
+              "P_GX": 26, "P_GZ": 27}  # fmt: skip
+    assert {k: getattr(t, k) for k in before} == before and P_MU == 28 == _N_PACKED - 4
     p = wg.DEFAULT_TASK.packed()
     assert p.shape == (_N_PACKED,) and np.all(p[P_MU : P_MU + 4] == 0.2)
     q = TASK_PL.packed()

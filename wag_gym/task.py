@@ -296,11 +296,16 @@ class TaskParams:
 
 
 # Layout of TaskParams.packed(); per-link entries (P_LEN, P_MASS, P_INERTIA, P_COM, P_MU) are
-# indexed by link 0..3.
+# indexed by link 0..3. Slot 24 held the one mu before per-link friction and is unused: numba's
+# on-disk cache bakes these offsets into the compiled code of every module that reads them and
+# re-compiles a module only when its own source changes, so an offset that moved would be read
+# at its old place by a module whose cache predates the move (contact.py, hand.py). Offsets
+# therefore never move; a new entry goes at the end.
 P_LEN, P_MASS, P_INERTIA, P_COM = 0, 4, 8, 12
 P_BASE_X, P_BASE_Z = 16, 18
-P_A, P_B, P_MO, P_IO, P_MU, P_R, P_GX, P_GZ = 20, 21, 22, 23, 24, 28, 29, 30
-_N_PACKED = 31
+P_A, P_B, P_MO, P_IO, P_R, P_GX, P_GZ = 20, 21, 22, 23, 25, 26, 27
+P_MU = 28
+_N_PACKED = 32
 
 
 DEFAULT_TASK = TaskParams()
