@@ -6,6 +6,8 @@
 * :mod:`experiments.paper` - the reproduction of the paper's section 5 (``results/paper``);
 * :mod:`experiments.reachable_set` - which fraction of the wide task family each capability
   solves, and what stops the rest (``results/reachable_set``);
+* :mod:`experiments.link_friction` - per-link friction (a padded distal link, a smooth
+  proximal one) as a lever on the study's hard draws (``results/link_friction``);
 * :mod:`experiments.dexterous_tier` - the dexterous tier from the study's records
   (``wag_gym/envs/data/dexterous_tier.json``, ``results/dexterous_tier``);
 * :mod:`experiments.agent_limits` - what limits the agents on the tier: the encoding's bound,

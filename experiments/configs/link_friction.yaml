@@ -18,9 +18,15 @@ frictions:
 controls:
   - {name: uniform 0.6, proximal: 0.6, distal: 0.6}
 levers: [modes_grasps]
-overrides: {}
+overrides: {modes_grasps: 4}
 sizing: >-
-  TO BE MEASURED
+  All 111 selected draws and both settings; (iii+) from the first 4 of the (ii) grasps
+  (modes_grasps=4, the study's 8) with the study's 400 evaluations per grasp, so that the run fits
+  40 min on one process of the 2-CPU machine, which another job shares. Timed before the run:
+  the study's heaviest (iii+) draw (seed 48, 3200 evaluations in 24.8 s from 8 grasps) took
+  6.5 s per setting from 4 grasps, deriving a setting's grasps 2.4 s and drawing the task
+  1.2 s, for an estimate of about 30 min. With fewer grasps than the study's (iii+), a draw
+  solved here is not solved by a larger search.
 
 # --quick: a tiny run for the tests (deep-merged over the above): one draw that rolling solves in
 # the study, so that the solved path and the control run too
