@@ -32,6 +32,7 @@ them.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import json
 import math
 import sys
@@ -112,22 +113,27 @@ def _check_config(cfg: dict) -> dict:
             )
         names.add(s["name"])
     over = cfg["overrides"] or {}
-    if not isinstance(over, dict) or not set(over) <= set(STUDY_KEYS):
-        raise UsageError(f"{where}: overrides must map keys of the study's config, got {over!r}")
+    if not (
+        isinstance(over, dict)
+        and set(over) <= set(STUDY_KEYS) - {"null_levels"}
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0
+                for v in over.values())
+    ):  # fmt: skip
+        raise UsageError(
+            f"{where}: overrides must map numeric keys of the study's config to positive "
+            f"numbers, got {over!r}"
+        )
     if not isinstance(cfg["sizing"], str):
         raise UsageError(f"{where}: sizing must be a text, got {cfg['sizing']!r}")
     return {**{k: cfg[k] for k in CONFIG_KEYS}, "overrides": over, "controls": controls}
 
 
 def _lever_record(r) -> dict:
-    return {
-        "solved": r.solved,
-        "failure": r.failure,
-        "n_evaluations": r.n_evaluations,
-        "wall_time": r.wall_time,
-        "plan": r.plan,
-        "complete": r.complete,
-    }
+    """A :class:`~experiments.reachable_set.LeverResult` as the study records it."""
+    rec = dataclasses.asdict(r)
+    if rec["census"] is None:
+        del rec["census"]
+    return rec
 
 
 def solve_draw(task, draw, settings: dict, levers: list[str]) -> dict:
