@@ -612,10 +612,7 @@ def run(
     if physics is not None:
         cfg["physics"] = physics
     out = writable_dir(out)
-    store = UnitStore(out / "units.jsonl")
-    if not resume:
-        store.path.unlink(missing_ok=True)
-    records, sweep = evaluate_entries(cfg, backend, store)
+    records, sweep = evaluate_entries(cfg, backend, UnitStore(out / "units.jsonl").start(resume))
     policies_time = time.perf_counter() - start
     t0 = time.perf_counter()
     figures = _figures(cfg, out)
@@ -689,13 +686,7 @@ def parser() -> ArgumentParser:
         help="run the episodes in this physics instead of the config's (the plans stay the "
         "model's; 'model' measures what the plans reach before execution)",
     )
-    p.add_argument(
-        "--resume",
-        action="store_true",
-        help="keep the episodes already in OUT/units.jsonl whose unit is unchanged (after a "
-        "crash or an interrupted run; delete the file after changing the code)",
-    )
-    add_backend_arguments(p)
+    add_backend_arguments(p, store="OUT/units.jsonl")
     return p
 
 

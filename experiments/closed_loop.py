@@ -337,9 +337,7 @@ def run(
     units = sum(len(episode_units(sec)) for sec in cfg["sections"].values())
     tables, sections, sweeps, projected = {}, {}, {}, 0.0
     for name, sec in cfg["sections"].items():
-        store = UnitStore(out / f"units_{name}.jsonl")
-        if not resume:
-            store.path.unlink(missing_ok=True)
+        store = UnitStore(out / f"units_{name}.jsonl").start(resume)
         records, sweep = evaluate_entries(sec, backend, store, desc=f"closed loop: {name}")
         sweeps[name] = sweep_text(dataclasses.asdict(sweep))
         write_records_csv(
@@ -402,12 +400,7 @@ def parser() -> ArgumentParser:
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="closed-loop config (YAML)")
     p.add_argument("--out", default="results/closed_loop", help="output directory")
     p.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
-    p.add_argument(
-        "--resume",
-        action="store_true",
-        help="keep the episodes already in OUT/units_SECTION.jsonl whose unit is unchanged",
-    )
-    add_backend_arguments(p)
+    add_backend_arguments(p, store="OUT/units_SECTION.jsonl")
     return p
 
 

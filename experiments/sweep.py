@@ -152,6 +152,13 @@ class UnitStore:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
 
+    def start(self, resume: bool) -> UnitStore:
+        """This store, emptied first unless ``resume`` (a run that does not resume starts
+        afresh); returns itself."""
+        if not resume:
+            self.path.unlink(missing_ok=True)
+        return self
+
     def read(self) -> dict[str, UnitOutcome]:
         """The stored outcomes by key, the last line of a key winning; unreadable lines (one
         cut short by a crash) are skipped."""
@@ -340,10 +347,18 @@ class SweepReport:
         )
 
 
-def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--ray``, ``--ray-address`` and ``--workers`` to a command line."""
+def add_backend_arguments(parser: argparse.ArgumentParser, store: str | None = None) -> None:
+    """Add ``--ray``, ``--ray-address`` and ``--workers`` to a command line, and ``--resume``
+    when the command keeps a :class:`UnitStore` (``store``: where, for the help text)."""
     from wag_gym.cli import integer_at_least
 
+    if store is not None:
+        parser.add_argument(
+            "--resume",
+            action="store_true",
+            help=f"keep the units already in {store} whose unit is unchanged (after a crash or an "
+            "interrupted run; delete the file after changing the code)",
+        )
     g = parser.add_argument_group("where the units run (default: in process, one by one)")
     g.add_argument("--ray", action="store_true", help="run the units as Ray tasks on a local "
                    "Ray instance (pip install 'wag_gym[ray]')")  # fmt: skip

@@ -85,6 +85,18 @@ def _range_text(name: str) -> str:
     return f"{'(' if lo_open else '['}{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
 
 
+def _each_in_range(field: str, given, values, range_name: str, what: str) -> None:
+    """Every entry of the vector field ``field`` (``values``, as given ``given``) within
+    :data:`ADMISSIBLE` ``[range_name]`` (one-line ``ValueError`` naming ``what`` is bounded)."""
+    lo, hi = ADMISSIBLE[range_name][:2]
+    for value in values:
+        if not lo <= value <= hi:
+            raise ValueError(
+                f"{field} = {given!r}: {value!r} is outside the admissible range "
+                f"{_range_text(range_name)} of {what}"
+            )
+
+
 def _in_range(name: str, value: float) -> float:
     """``value`` checked against :data:`ADMISSIBLE` (one-line ``ValueError`` naming the field)."""
     lo, hi, lo_open, _ = ADMISSIBLE[name]
@@ -193,12 +205,8 @@ class TaskParams:
                 raise ValueError(
                     f"{exc} (one coefficient per link 0..3, each in {_range_text('mu')}, or None)"
                 ) from None
-            for value in link_mu:
-                if not ADMISSIBLE["mu"][0] <= value <= ADMISSIBLE["mu"][1]:
-                    raise ValueError(
-                        f"link_mu = {self.link_mu!r}: {value!r} is outside the admissible range "
-                        f"{_range_text('mu')} of each link's friction coefficient"
-                    )
+            what = "each link's friction coefficient"
+            _each_in_range("link_mu", self.link_mu, link_mu, "mu", what)
             object.__setattr__(self, "link_mu", link_mu)
         if self.dt > self.t_goal / 10:
             raise ValueError(f"dt={self.dt} must be at most t_goal/10 = {self.t_goal / 10}")
@@ -212,12 +220,7 @@ class TaskParams:
         axes = _vector("semi_axes", self.semi_axes, 2)
         if min(axes) <= 0.0:
             raise ValueError(f"semi_axes must be > 0, got {self.semi_axes!r}")
-        for value in axes:
-            if not ADMISSIBLE["semi_axes"][0] <= value <= ADMISSIBLE["semi_axes"][1]:
-                raise ValueError(
-                    f"semi_axes = {self.semi_axes!r}: {value!r} is outside the admissible range "
-                    f"{_range_text('semi_axes')} of each semi-axis"
-                )
+        _each_in_range("semi_axes", self.semi_axes, axes, "semi_axes", "each semi-axis")
         object.__setattr__(self, "semi_axes", axes)
         gravity = _vector("gravity", self.gravity, 2)
         if math.hypot(*gravity) > MAX_GRAVITY:

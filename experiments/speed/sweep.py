@@ -125,9 +125,7 @@ def run(config: str | Path, out: str | Path, workers: int = 2, quick: bool = Fal
 
     cfg = load_benchmark_config(config, quick)
     out = writable_dir(out)
-    stores = {name: UnitStore(out / f"units_{name}.jsonl") for name in ("serial", "ray")}
-    for store in stores.values():
-        store.path.unlink(missing_ok=True)
+    stores = {n: UnitStore(out / f"units_{n}.jsonl").start(False) for n in ("serial", "ray")}
     serial, s_report, t_serial = _timed(cfg, Backend(), stores["serial"])
     ray_backend = Backend(ray=True, workers=workers)
     ray_records, r_report, t_ray = _timed(cfg, ray_backend, stores["ray"])
@@ -145,14 +143,13 @@ def run(config: str | Path, out: str | Path, workers: int = 2, quick: bool = Fal
     startup = max(t_ray - ideal, 0.0)  # the Ray run's time beyond its units' share per worker
     efficiency = s_report.unit_wall_time / r_report.unit_wall_time
     speedup = t_serial / t_ray
-    extrapolation = [
-        {
-            "workers": n,
-            "hours": (EXTRAPOLATE_UNITS * unit_serial / (n * (1.0 if n == 1 else efficiency))
-                      + (0.0 if n == 1 else startup)) / 3600.0,
-        }  # fmt: skip
-        for n in EXTRAPOLATE_WORKERS
-    ]
+
+    def hours(n: int) -> float:  # one worker: the serial run; more: Ray's efficiency and start-up
+        if n == 1:
+            return EXTRAPOLATE_UNITS * unit_serial / 3600.0
+        return (EXTRAPOLATE_UNITS * unit_serial / (n * efficiency) + startup) / 3600.0
+
+    extrapolation = [{"workers": n, "hours": hours(n)} for n in EXTRAPOLATE_WORKERS]
     summary = {
         "date": utc_now(),
         "machine": machine_info(),
