@@ -18,7 +18,9 @@ not how PyBullet executes it), tell the candidate causes apart:
    behaviour cloning (:func:`agents.imitation.behaviour_clone`) to the bound's plans on the
    train split, per seed: it fits the training tasks by construction; its held-out success is
    what these demonstrations teach about new tasks (generalisation from the tier's train
-   split).
+   split). With ``bc_task_counts``, the same clone is fitted to the plans of only the first
+   ``n`` train tasks (in split order) for each ``n``, per seed: held-out success against the
+   number of demonstrated tasks says whether more tasks would teach more.
 
 Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
 """
@@ -45,12 +47,13 @@ CONFIG_KEYS = (
     "bc_seeds",
     "bc_epochs",
     "bc_learning_rate",
+    "bc_task_counts",
 )
 SPLITS = ("train", "held_out")
 
 
 def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
-    """The bound per task and, for ``train``, the demonstrations ``(obs, action, mask)``."""
+    """The bound per task and the demonstrations ``(obs, action, mask, task seed)``."""
     from baselines.search import decision_search
     from wag_gym.envs.encodings import encode_discrete
 
@@ -76,7 +79,7 @@ def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
             mode, params = action
             level = float(params[1]) if len(params) > 1 else 0.0
             a = encode_discrete(mode, float(params[0]), bins, level, levels)
-            demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy()))
+            demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy(), seed))
             obs, _, _, _, info = env.step(a)
         if not info["is_success"]:
             raise RuntimeError(f"task {seed}: the bound's plan does not replay ({info['failure']})")
@@ -136,18 +139,26 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
     }  # fmt: skip
     shipped = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
     rows["shipped agent"] = {s: _evaluate(shipped, tasks[s]) for s in SPLITS}
-    obs, act, msk = (np.array([d[i] for d in demos]) for i in range(3))
     net = resolve_config("maskable_ppo", cfg["env_id"]).get("policy_kwargs", {})
     levels = env.get_wrapper_attr("null_levels")
     bc_info = {}
-    for seed in cfg["bc_seeds"]:
-        model = MaskablePPO("MlpPolicy", env, seed=seed, policy_kwargs=net, device="cpu")
-        losses = behaviour_clone(
-            model, obs, act, msk, epochs=cfg["bc_epochs"], learning_rate=cfg["bc_learning_rate"]
-        )
-        policy = SB3Policy(model, name=f"BC seed {seed}", null_levels=levels)
-        rows[f"BC seed {seed}"] = {s: _evaluate(policy, tasks[s]) for s in SPLITS}
-        bc_info[seed] = {"loss_first": losses[0], "loss_last": losses[-1]}
+    counts = [None, *(cfg.get("bc_task_counts") or [])]  # None: every train task
+    for n_tasks in counts:
+        taught = tasks["train"] if n_tasks is None else tasks["train"][:n_tasks]
+        mine = [d for d in demos if d[3] in taught]
+        obs, act, msk = (np.array([d[i] for d in mine]) for i in range(3))
+        for seed in cfg["bc_seeds"]:
+            name = f"BC seed {seed}" + ("" if n_tasks is None else f", {n_tasks} train tasks")
+            model = MaskablePPO("MlpPolicy", env, seed=seed, policy_kwargs=net, device="cpu")
+            losses = behaviour_clone(
+                model, obs, act, msk, epochs=cfg["bc_epochs"], learning_rate=cfg["bc_learning_rate"]
+            )
+            policy = SB3Policy(model, name=name, null_levels=levels)
+            rows[name] = {s: _evaluate(policy, tasks[s]) for s in SPLITS}
+            if n_tasks is not None:
+                rows[name]["taught"] = {"tasks": len(taught), "decisions": len(mine)}
+            else:
+                bc_info[seed] = {"loss_first": losses[0], "loss_last": losses[-1]}
     env.close()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -196,6 +207,8 @@ def _table(s: dict, tasks: dict) -> str:
             "bound": "bound: exhaustive over the encoding's actions (time bins, null levels)",
             "fixed-4": "fixed-4 (zero decisions: all-rolling, four equal segments)",
         }.get(name, name)
+        if "taught" in r:
+            label += f" ({r['taught']['decisions']} decisions)"
         h = r["held_out"]
         seqs = h.get("sequences", "")
         slide = h.get("sliding_or_whole_arm", "")
@@ -211,7 +224,37 @@ def _table(s: dict, tasks: dict) -> str:
         + ").",
         "",
     ]
+    curve = _scaling(s)
+    if curve:
+        lines += [
+            "Held-out success of the clones against the number of train tasks they were "
+            "taught (mean over the seeds): "
+            + ", ".join(f"{n} tasks {m:.1f}/{h}" for n, m, h in curve)
+            + ".",
+            "",
+        ]
     return "\n".join(lines)
+
+
+def _scaling(s: dict) -> list[tuple[int, float, int]]:
+    """``(train tasks taught, mean held-out successes, held-out tasks)`` per count, the full
+    split last; empty without ``bc_task_counts``."""
+    counts = s["settings"].get("bc_task_counts") or []
+    if not counts:
+        return []
+    out = []
+    for n in [*counts, None]:
+        suffix = f", {n} train tasks"
+        rows = [
+            r
+            for k, r in s["rows"].items()
+            if k.startswith("BC seed")
+            and (k.endswith(suffix) if n is not None else "train tasks" not in k)
+        ]
+        n_tasks = rows[0]["taught"]["tasks"] if n is not None else rows[0]["train"]["n"]
+        mean = sum(r["held_out"]["success"] for r in rows) / len(rows)
+        out.append((n_tasks, mean, rows[0]["held_out"]["n"]))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

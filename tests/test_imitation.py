@@ -59,9 +59,14 @@ def test_agent_limits_quick_run(tmp_path):
     assert agent_limits.main(["--quick", "--out", str(tmp_path)]) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     rows = s["rows"]
-    assert set(rows) == {"bound", "fixed-4", "shipped agent", "BC seed 0"}
+    assert set(rows) == {"bound", "fixed-4", "shipped agent", "BC seed 0",
+                         "BC seed 0, 1 train tasks"}  # fmt: skip
     for name, r in rows.items():
-        assert r["train"]["n"] == r["held_out"]["n"] == 1, name
-    # the bound's plans replay through the encoding and teach the clone its training task
-    assert rows["bound"]["train"]["success"] == 1 and s["n_demonstrations"] >= 1
-    assert "bound: exhaustive over the encoding's actions" in (tmp_path / "table.md").read_text()
+        assert r["train"]["n"] == r["held_out"]["n"] == 2, name
+    # the bound's plans replay through the encoding and teach the clones
+    assert rows["bound"]["train"]["success"] == 2 and s["n_demonstrations"] >= 2
+    taught = rows["BC seed 0, 1 train tasks"]["taught"]
+    assert taught["tasks"] == 1 and 1 <= taught["decisions"] < s["n_demonstrations"]
+    table = (tmp_path / "table.md").read_text()
+    assert "bound: exhaustive over the encoding's actions" in table
+    assert "against the number of train tasks they were taught" in table
