@@ -64,6 +64,7 @@ import numpy as np
 from experiments import CONFIG_DIR
 
 __all__ = [
+    "BestAttempt",
     "Capability",
     "LeverResult",
     "CAPABILITIES",
@@ -131,7 +132,7 @@ class Capability:
     run: Callable[[dict, dict], LeverResult] | None
 
 
-class _BestAttempt:
+class BestAttempt:
     """An ``exhaustive_search`` observer keeping the failure that came latest in time."""
 
     def __init__(self, torque_limit: float, t_goal: float) -> None:
@@ -176,7 +177,7 @@ class _BestAttempt:
 def _search(task, theta, cfg: dict, grid: float, rolling: bool, budget: int, max_segments=None):
     from baselines.policies import exhaustive_search
 
-    observer = _BestAttempt(cfg["torque_limit"], task.t_goal)
+    observer = BestAttempt(cfg["torque_limit"], task.t_goal)
     res = exhaustive_search(
         task,
         theta,
@@ -316,7 +317,7 @@ def _decisions(key: str) -> Callable[[dict, dict], LeverResult]:
         census = _ReleaseCensus() if env.release else None
         for g, cand in enumerate(ctx["grasps"][: cfg["modes_grasps"]]):
             env.reset(options={"task": task, "grasp": cand})
-            observer = _BestAttempt(cfg["torque_limit"], task.t_goal)
+            observer = BestAttempt(cfg["torque_limit"], task.t_goal)
             res = decision_search(
                 env,
                 grid=cfg["modes_grid"],
@@ -831,6 +832,7 @@ def run(
     resumed = len(seeds) - len(todo)
     completed = sum(s in done for s in todo)  # records with levers missing: only those run
     prior_wall = sum(rec["wall_time"] for rec in done.values())
+
     def store(outcome) -> None:  # as each draw finishes, in completion order
         if outcome.ok:
             rec = dict(outcome.result, key=key)

@@ -246,8 +246,14 @@ def test_only_the_pybullet_plant_sees_the_draw():
 def test_mismatch_arguments_are_checked():
     with pytest.raises(ValueError, match="feedback must be 'open'"):
         gym.make("WholeArmGrasp-v0", feedback="closedloop")
-    with pytest.raises(ValueError, match="mismatch must be False, True or"):
+    with pytest.raises(ValueError, match="mismatch must be False, True, a .*MismatchRanges or"):
         gym.make("WholeArmGrasp-v0", mismatch="yes")
+    with pytest.raises(ValueError, match="PlantDraw.mu_scale must be a finite factor > 0"):
+        PlantDraw(1.0, 1.0, 0.0, 0.0, (0.0,) * 4, 0.0, 0.0, 0)
+    with pytest.raises(ValueError, match="PlantDraw.joint_damping must be 4 finite"):
+        PlantDraw(1.0, 1.0, 1.0, 0.0, (0.0,) * 3, 0.0, 0.0, 0)
+    with pytest.raises(ValueError, match="PlantDraw.noise_seed must be an integer"):
+        PlantDraw(1.0, 1.0, 1.0, 0.0, (0.0,) * 4, 0.0, 0.0, -1)
     with pytest.raises(ValueError, match=r"MismatchRanges.mu must be .* \[0, 1\)"):
         MismatchRanges(mu=1.5)
     with pytest.raises(ValueError, match="joint_damping must be"):
@@ -255,6 +261,18 @@ def test_mismatch_arguments_are_checked():
     with pytest.raises(ValueError, match="torque_noise_absolute must be"):
         MismatchRanges(torque_noise_absolute=-1.0)
     assert isinstance(draw_plant(MismatchRanges(), np.random.default_rng(0)), PlantDraw)
+
+
+def test_a_fixed_plant_is_the_plant_of_every_reset_and_only_pybullet_sees_it():
+    plant = PlantDraw(1.1, 0.95, 0.8, -0.001, (0.01, 0.0, 0.02, 0.0), 0.0, 0.0, 3)
+    env = gym.make("WholeArmGraspMismatch-v0", mismatch=plant).unwrapped
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        assert env.plant is plant and env.task == env._base_task
+        scene = env._physics._scene
+        assert scene.task == plant.plant_task(env.task)
+        assert scene.task.mu == pytest.approx(0.8 * env.task.mu)
+    env.close()
 
 
 # ---------------------------------------------------------------- the ids

@@ -117,6 +117,11 @@ class PlantDraw:
         torque_noise_relative: Standard deviation of the torque noise relative to the torque.
         torque_noise_absolute: Standard deviation of its constant part [N m].
         noise_seed: Seed of the torque noise generator of the episode.
+
+    Raises:
+        ValueError: for a scale that is not a finite number > 0, a non-finite offset, a
+            damping or noise that is not finite and >= 0, or a noise seed that is not an
+            integer >= 0 (what a draw of :func:`draw_plant` always satisfies).
     """
 
     object_mass_scale: float
@@ -127,6 +132,31 @@ class PlantDraw:
     torque_noise_relative: float
     torque_noise_absolute: float
     noise_seed: int
+
+    def __post_init__(self) -> None:
+        for name in ("object_mass_scale", "object_inertia_scale", "mu_scale"):
+            value = getattr(self, name)
+            if not (_finite_number(value) and value > 0.0):
+                raise ValueError(f"PlantDraw.{name} must be a finite factor > 0, got {value!r}")
+        if not _finite_number(self.link_radius_offset):
+            raise ValueError(
+                f"PlantDraw.link_radius_offset must be a finite offset [m], got "
+                f"{self.link_radius_offset!r}"
+            )
+        damping = tuple(self.joint_damping) if np.ndim(self.joint_damping) == 1 else ()
+        if len(damping) != 4 or not all(_finite_number(v) and v >= 0.0 for v in damping):
+            raise ValueError(
+                "PlantDraw.joint_damping must be 4 finite values >= 0 [N m s/rad], got "
+                f"{self.joint_damping!r}"
+            )
+        object.__setattr__(self, "joint_damping", tuple(float(v) for v in damping))
+        for name in ("torque_noise_relative", "torque_noise_absolute"):
+            value = getattr(self, name)
+            if not (_finite_number(value) and value >= 0.0):
+                raise ValueError(f"PlantDraw.{name} must be a finite value >= 0, got {value!r}")
+        seed = self.noise_seed
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"PlantDraw.noise_seed must be an integer >= 0, got {seed!r}")
 
     def plant_task(self, task: TaskParams) -> TaskParams:
         """The plant's task: ``task`` with the drawn object mass, inertia, friction (every
@@ -185,9 +215,9 @@ def draw_plant(ranges: MismatchRanges, rng: np.random.Generator) -> PlantDraw:
     )
 
 
-def check_mismatch(value) -> MismatchRanges | None:
-    """The env's ``mismatch`` argument: ``False``/None (off), ``True`` (the default ranges) or
-    a :class:`MismatchRanges`.
+def check_mismatch(value) -> MismatchRanges | PlantDraw | None:
+    """The env's ``mismatch`` argument: ``False``/None (off), ``True`` (the default ranges), a
+    :class:`MismatchRanges` or a :class:`PlantDraw` (a fixed plant, the same at every reset).
 
     Raises:
         ValueError: for anything else.
@@ -196,8 +226,9 @@ def check_mismatch(value) -> MismatchRanges | None:
         return None
     if value is True or value is np.True_:
         return MismatchRanges()
-    if isinstance(value, MismatchRanges):
+    if isinstance(value, (MismatchRanges, PlantDraw)):
         return value
     raise ValueError(
-        f"mismatch must be False, True or a wag_gym.envs.mismatch.MismatchRanges, got {value!r}"
+        "mismatch must be False, True, a wag_gym.envs.mismatch.MismatchRanges or a fixed "
+        f"wag_gym.envs.mismatch.PlantDraw, got {value!r}"
     )

@@ -186,7 +186,9 @@ class WholeArmGraspEnv(gym.Env):
     damping 0-0.05 N m s/rad and torque noise of 2 % + 0.05 N m
     (:class:`~wag_gym.envs.mismatch.MismatchRanges`, whose docstring says why).
     ``info["plant"]`` records the draw (an empty dict without mismatch). The observation is
-    the measured one, as always; the draw does nothing with ``physics="model"``.
+    the measured one, as always; the draw does nothing with ``physics="model"``. A
+    :class:`~wag_gym.envs.mismatch.PlantDraw` as ``mismatch`` is a fixed plant, the same at
+    every reset (for sensitivity studies: one quantity at a time).
 
     ## Action Space
     ``Tuple((Discrete(16), Box(0, 1, (1,), float32)))``:
@@ -321,8 +323,9 @@ class WholeArmGraspEnv(gym.Env):
       one link; see *Action Space*).
     * ``feedback``: ``"open"`` (default: the next decision starts from the model's planned end
       state) or ``"closed"`` (from PyBullet's measured state; see *Closed loop*).
-    * ``mismatch``: ``False`` (default), ``True`` (the default ranges) or a
-      :class:`~wag_gym.envs.mismatch.MismatchRanges` (see *Model-plant mismatch*).
+    * ``mismatch``: ``False`` (default), ``True`` (the default ranges), a
+      :class:`~wag_gym.envs.mismatch.MismatchRanges` or a fixed
+      :class:`~wag_gym.envs.mismatch.PlantDraw` (see *Model-plant mismatch*).
     * The defaults of these six reproduce every earlier version's results bit for bit.
 
     ## Version History
@@ -365,7 +368,7 @@ class WholeArmGraspEnv(gym.Env):
         switch_on_move: bool = False,
         release: bool = False,
         feedback: str = "open",
-        mismatch: bool | MismatchRanges = False,
+        mismatch: bool | MismatchRanges | PlantDraw = False,
     ):
         if not isinstance(event_rule, str) or event_rule not in _EVENT_RULES:
             raise ValueError(f"event_rule must be 'join' or 'decide', got {event_rule!r}")
@@ -470,7 +473,9 @@ class WholeArmGraspEnv(gym.Env):
         options = self._check_options(options)
         super().reset(seed=seed)
         self.task, self.grasp = self._choose_task(options)
-        if self.mismatch is not None:  # after the task: the draw never changes which task
+        if isinstance(self.mismatch, PlantDraw):  # a fixed plant
+            self.plant = self.mismatch
+        elif self.mismatch is not None:  # after the task: the draw never changes which task
             self.plant = draw_plant(self.mismatch, self.np_random)
         self._reset_state()
         self._physics.reset(self.task, self.theta, self.mode, self.plant)
