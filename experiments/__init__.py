@@ -14,6 +14,9 @@
   the fit, imitation (``results/agent_limits``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
+* :mod:`experiments.mismatch_limits` - what limits the closed loop under mismatch: what each
+  drawn plant admits in the model, and which drawn quantity breaks the execution
+  (``results/mismatch_limits``);
 * :mod:`experiments.evaluate` - one policy (a trained run or a baseline) through the harness;
 * :mod:`experiments.run_planner` - the paper's planner on one task, replayed and drawn;
 * :mod:`experiments.hybrid_toy` - HybridPPO against the argmax Box encoding on the hybrid toy

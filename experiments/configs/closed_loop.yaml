@@ -10,9 +10,8 @@
 # decision. Section `nominal`: the paper's task without mismatch, every policy open and closed
 # (the closed loop should reproduce today's open-loop execution: success and cost within 2 %).
 #
-# The full run (530 episodes) is projected at about 50 min single-process on the 2-core machine
-# from the measured time per episode; closed_loop_small.yaml is the committed smaller run
-# (results/closed_loop/table.md, whose header gives the projection).
+# The full run (530 episodes) is the committed one (results/closed_loop/table.md: 2138 s with
+# --ray --workers 2 on the 2-core machine); closed_loop_small.yaml is a smaller run of it.
 
 sections:
   mismatch:

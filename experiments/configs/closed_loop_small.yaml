@@ -1,4 +1,4 @@
-# The committed run of experiments/configs/closed_loop.yaml on a subset of the held-out tasks
+# A smaller run of experiments/configs/closed_loop.yaml, on a subset of the held-out tasks
 # (python -m experiments.closed_loop --config experiments/configs/closed_loop_small.yaml):
 # the default task and 5 of the 28 held-out tier tasks (the first 3 dexterous and the first 2
 # rolling ones of the split), 3 mismatch draws each; everything else as in the base. The

@@ -11,8 +11,7 @@
 #       --resume agents/pretrained/WholeArmGraspDexterousDiscrete-v0/model.zip \
 #       --out runs/mismatch_finetune
 #   python -m agents.ship runs/mismatch_finetune
-# The receding-horizon planner is in results/closed_loop (5 of these tasks: 2565 s projected for
-# all 28).
+# The receding-horizon planner on the same draws is in results/closed_loop.
 
 env: WholeArmGraspDexterousMismatch-v0
 physics: pybullet

@@ -341,7 +341,7 @@ class WholeArmGraspEnv(gym.Env):
       behaviour), ``info["feedback"]``, ``["plant"]``, ``["contacts_measured"]``,
       ``["start_gap"]`` and ``["start_slip"]``, :attr:`plant`, and the
       ``WholeArmGraspMismatch*-v0`` and ``WholeArmGraspDexterousMismatch*-v0`` ids (closed loop
-      under mismatch).
+      under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
