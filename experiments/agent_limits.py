@@ -143,8 +143,10 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
     levels = env.get_wrapper_attr("null_levels")
     bc_info = {}
     counts = [None, *(cfg.get("bc_task_counts") or [])]  # None: every train task
+    held_out: dict = {}  # per count: (train tasks taught, each seed's held-out successes)
     for n_tasks in counts:
         taught = tasks["train"] if n_tasks is None else tasks["train"][:n_tasks]
+        held_out[n_tasks] = (len(taught), [])
         mine = [d for d in demos if d[3] in taught]
         obs, act, msk = (np.array([d[i] for d in mine]) for i in range(3))
         for seed in cfg["bc_seeds"]:
@@ -155,6 +157,7 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
             )
             policy = SB3Policy(model, name=name, null_levels=levels)
             rows[name] = {s: _evaluate(policy, tasks[s]) for s in SPLITS}
+            held_out[n_tasks][1].append(rows[name]["held_out"]["success"])
             if n_tasks is not None:
                 rows[name]["taught"] = {"tasks": len(taught), "decisions": len(mine)}
             else:
@@ -175,6 +178,13 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
         "rows": rows,
         "bound_per_task": bound,
         "bc": bc_info,
+        # held-out success against the tasks taught, the full split last (with bc_task_counts)
+        "bc_scaling": [
+            (held_out[n][0], sum(held_out[n][1]) / len(held_out[n][1]), len(tasks["held_out"]))
+            for n in [*counts[1:], None]
+        ]
+        if len(counts) > 1
+        else [],
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
     (out / "table.md").write_text(_table(summary, tasks))
@@ -224,7 +234,7 @@ def _table(s: dict, tasks: dict) -> str:
         + ").",
         "",
     ]
-    curve = _scaling(s)
+    curve = s["bc_scaling"]
     if curve:
         lines += [
             "Held-out success of the clones against the number of train tasks they were "
@@ -234,27 +244,6 @@ def _table(s: dict, tasks: dict) -> str:
             "",
         ]
     return "\n".join(lines)
-
-
-def _scaling(s: dict) -> list[tuple[int, float, int]]:
-    """``(train tasks taught, mean held-out successes, held-out tasks)`` per count, the full
-    split last; empty without ``bc_task_counts``."""
-    counts = s["settings"].get("bc_task_counts") or []
-    if not counts:
-        return []
-    out = []
-    for n in [*counts, None]:
-        suffix = f", {n} train tasks"
-        rows = [
-            r
-            for k, r in s["rows"].items()
-            if k.startswith("BC seed")
-            and (k.endswith(suffix) if n is not None else "train tasks" not in k)
-        ]
-        n_tasks = rows[0]["taught"]["tasks"] if n is not None else rows[0]["train"]["n"]
-        mean = sum(r["held_out"]["success"] for r in rows) / len(rows)
-        out.append((n_tasks, mean, rows[0]["held_out"]["n"]))
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -37,6 +37,7 @@ and its SHA-256 and the wall time.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import sys
 import time
@@ -160,32 +161,20 @@ def bound_episode(spec: dict) -> dict:
         env.close()
 
 
-#: A fixed plant's quantities and their nominal values (a plant entry overrides some).
-NOMINAL_PLANT = {
-    "object_mass_scale": 1.0,
-    "object_inertia_scale": 1.0,
-    "mu_scale": 1.0,
-    "link_radius_offset": 0.0,
-    "joint_damping": [0.0, 0.0, 0.0, 0.0],
-    "torque_noise_relative": 0.0,
-    "torque_noise_absolute": 0.0,
-    "noise_seed": 0,
-}
-
-
 def execution_episode(spec: dict) -> dict:
     """One unit of the second measure: the execution policy on one task in PyBullet.
 
     Args:
         spec: ``{env, task_seed, env_seed, plant, feedback, kp, kd, policy}``: ``plant`` None
-            for the episode's own draw (``reset(seed=env_seed)``), else the overrides of
-            :data:`NOMINAL_PLANT` of a fixed plant; ``policy`` ``{kind, params}``.
+            for the episode's own draw (``reset(seed=env_seed)``), else a fixed plant's
+            overrides of :data:`wag_gym.envs.mismatch.NOMINAL_PLANT`; ``policy``
+            ``{kind, params}``.
 
     Returns:
         The episode's :class:`~wag_gym.evaluation.harness.EpisodeRecord` as a dict.
     """
     from baselines.policies import make_policy
-    from wag_gym.envs.mismatch import PlantDraw
+    from wag_gym.envs.mismatch import NOMINAL_PLANT
     from wag_gym.evaluation.harness import evaluate
     from wag_gym.sim.executor import ExecutionSettings
 
@@ -193,10 +182,8 @@ def execution_episode(spec: dict) -> dict:
         "feedback": spec["feedback"],
         "execution_settings": ExecutionSettings(kp=spec["kp"], kd=spec["kd"]),
     }
-    if spec["plant"] is not None:
-        fields = {**NOMINAL_PLANT, **spec["plant"]}
-        fields["joint_damping"] = tuple(fields["joint_damping"])
-        kwargs["mismatch"] = PlantDraw(**fields)
+    if spec["plant"] is not None:  # PlantDraw's checks make a listed damping a tuple
+        kwargs["mismatch"] = dataclasses.replace(NOMINAL_PLANT, **spec["plant"])
     policy = make_policy(spec["policy"]["kind"], **spec["policy"]["params"])
     (record,) = evaluate(
         policy, spec["env"], [spec["task_seed"]], env_kwargs=kwargs, env_seeds=[spec["env_seed"]]
@@ -257,10 +244,13 @@ def _check_config(cfg: dict) -> dict:
 
 def _check_execution(ex, where: str) -> dict:
     """The ``execution`` mapping: ``{policy: {kind, params}, plants: [...], executions: [...]}``;
-    a plant is ``{name}`` plus overrides of :data:`NOMINAL_PLANT`, or ``{name, drawn: true}``;
+    a plant is ``{name}`` plus overrides of the fields of
+    :data:`wag_gym.envs.mismatch.NOMINAL_PLANT`, or ``{name, drawn: true}``;
     an execution is ``{name, feedback, kp, kd}``."""
+    from wag_gym.envs.mismatch import PlantDraw
     from wag_gym.evaluation.config import UsageError
 
+    plant_fields = {f.name for f in dataclasses.fields(PlantDraw)}
     if not isinstance(ex, dict) or set(ex) != {"policy", "plants", "executions"}:
         raise UsageError(
             f"{where}: execution must be a mapping of policy, plants and executions, got {ex!r}"
@@ -269,7 +259,7 @@ def _check_execution(ex, where: str) -> dict:
     if not isinstance(pol, dict) or set(pol) != {"kind", "params"}:
         raise UsageError(f"{where}: execution.policy must be {{kind, params}}, got {pol!r}")
     for key, known in (
-        ("plants", {"name", "drawn", *NOMINAL_PLANT}),
+        ("plants", {"name", "drawn", *plant_fields}),
         ("executions", {"name", "feedback", "kp", "kd"}),
     ):
         items = ex[key]
@@ -298,16 +288,17 @@ def _check_execution(ex, where: str) -> dict:
 def episode_specs(cfg: dict) -> list[dict]:
     """One spec per task and plant draw, with the closed-loop table's env seeds (task ``N``'s
     draws shifted by ``env_seed_stride (N + 1)``, the default task's not)."""
+    from wag_gym.evaluation.harness import task_env_seed
+
     tasks = ([None] if cfg["include_default"] else []) + list(cfg["task_seeds"])
     specs = []
     for task in tasks:
         for s in cfg["env_seeds"]:
-            shift = 0 if task is None else cfg["env_seed_stride"] * (task + 1)
             specs.append(
                 {
                     "env": cfg["env"],
                     "task_seed": task,
-                    "env_seed": s + shift,
+                    "env_seed": task_env_seed(s, task, cfg["env_seed_stride"]),
                     "grid": cfg["grid"],
                     "max_evaluations": cfg["max_evaluations"],
                     "null_levels": cfg["null_levels"],
@@ -320,6 +311,8 @@ def episode_specs(cfg: dict) -> list[dict]:
 def execution_specs(cfg: dict) -> list[dict]:
     """One spec per plant, execution, tier task and env seed of the second measure (a fixed
     plant: the first env seed only, the plant being the same at every reset)."""
+    from wag_gym.evaluation.harness import task_env_seed
+
     ex = cfg["execution"]
     specs = []
     for plant in ex["plants"]:
@@ -333,7 +326,7 @@ def execution_specs(cfg: dict) -> list[dict]:
                         {
                             "env": cfg["env"],
                             "task_seed": task,
-                            "env_seed": s + cfg["env_seed_stride"] * (task + 1),
+                            "env_seed": task_env_seed(s, task, cfg["env_seed_stride"]),
                             "plant": overrides,
                             "plant_name": plant["name"],
                             "feedback": e["feedback"],

@@ -38,7 +38,7 @@ import numpy as np
 
 from wag_gym.task import TaskParams
 
-__all__ = ["MismatchRanges", "PlantDraw", "draw_plant", "check_mismatch"]
+__all__ = ["MismatchRanges", "PlantDraw", "NOMINAL_PLANT", "draw_plant", "check_mismatch"]
 
 
 @dataclass(frozen=True)
@@ -177,6 +177,11 @@ class PlantDraw:
         d = asdict(self)
         d["joint_damping"] = list(self.joint_damping)
         return d
+
+
+#: The model's own plant: every factor 1, no offset, damping or noise (a fixed plant of it
+#: executes as the env without mismatch); ``dataclasses.replace`` it to set one quantity.
+NOMINAL_PLANT = PlantDraw(1.0, 1.0, 1.0, 0.0, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0)
 
 
 def draw_plant(ranges: MismatchRanges, rng: np.random.Generator) -> PlantDraw:

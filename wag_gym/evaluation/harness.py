@@ -57,6 +57,7 @@ __all__ = [
     "write_records_csv",
     "write_summary_json",
     "task_label",
+    "task_env_seed",
 ]
 
 
@@ -219,8 +220,8 @@ def evaluate(
     try:
         for seed in seeds:
             for env_seed in resets:
-                if env_seed_stride is not None and seed is not None:
-                    env_seed += int(env_seed_stride) * (seed + 1)
+                if env_seed is not None:
+                    env_seed = task_env_seed(env_seed, seed, env_seed_stride)
                 records.append(_episode(policy, env, seed, env_seed))
                 if on_episode is not None:
                     on_episode(env, records[-1])
@@ -228,6 +229,14 @@ def evaluate(
         if owned:
             env.close()
     return records
+
+
+def task_env_seed(env_seed: int, task_seed: int | None, stride: int | None) -> int:
+    """The reset seed of ``env_seed`` on task ``task_seed``: ``env_seed + stride (N + 1)`` for
+    task ``N`` with a ``stride``, else ``env_seed`` (the default task: always ``env_seed``)."""
+    if stride is None or task_seed is None:
+        return int(env_seed)
+    return int(env_seed) + int(stride) * (int(task_seed) + 1)
 
 
 def _check_env_seeds(env_seeds) -> list[int]:
