@@ -635,10 +635,15 @@ class ExhaustivePolicy(_ReplayPolicy):
         grid: Grid step [s] (default 0.25 s: 8 slots on the 2 s task).
         max_evaluations: Budget of inverse-problem evaluations per task (None: unbounded).
         null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
+        rehearse: Keep only plans that also reach the goal when rehearsed in a nominal PyBullet
+            world of the task (:class:`baselines.search.Rehearsal`: the simulator in the loop,
+            on any env through :func:`~baselines.search.decision_search`): the cheapest plan on
+            the grid that PyBullet executes, not the model's cheapest.
 
     Attributes:
         result: The last :class:`ExhaustiveResult` or :class:`~baselines.search.DecisionPlan`
             (None before a reset).
+        n_rehearsals: PyBullet rehearsals of the last reset (0 without ``rehearse``).
     """
 
     name = "exhaustive"
@@ -648,8 +653,13 @@ class ExhaustivePolicy(_ReplayPolicy):
         grid: float = TIME_GRID,
         max_evaluations: int | None = 200_000,
         null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
+        rehearse: bool = False,
     ) -> None:
         super().__init__()
+        if not isinstance(rehearse, (bool, np.bool_)):
+            raise ValueError(f"rehearse must be True or False, got {rehearse!r}")
+        self.rehearse = bool(rehearse)
+        self.n_rehearsals = 0
         self.grid = _check_grid("grid", grid)
         self.max_evaluations = (
             None if max_evaluations is None else _check_int("max_evaluations", max_evaluations, 1)
@@ -658,7 +668,23 @@ class ExhaustivePolicy(_ReplayPolicy):
         self.result = None
 
     def reset(self, env) -> None:
-        if extended_decisions(env):
+        if self.rehearse:
+            from baselines.search import Rehearsal, decision_search
+
+            rehearsal = Rehearsal(env)
+            try:
+                self.result = decision_search(
+                    env,
+                    self.grid,
+                    self.null_levels,
+                    max_evaluations=self.max_evaluations,
+                    verify=rehearsal,
+                )
+            finally:
+                rehearsal.close()
+            self.n_rehearsals = rehearsal.n_rehearsals
+            self._set_actions(self.result.actions)
+        elif extended_decisions(env):
             from baselines.search import decision_search
 
             self.result = decision_search(

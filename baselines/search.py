@@ -39,7 +39,7 @@ import numpy as np
 from wag_gym.evaluation.policy import NativeAction, native_action
 from wag_gym.modes import ContactMode, decode_mode
 
-__all__ = ["DecisionPlan", "decision_search", "decision_planner", "redundant"]
+__all__ = ["DecisionPlan", "Rehearsal", "decision_search", "decision_planner", "redundant"]
 
 
 @dataclass
@@ -56,6 +56,7 @@ class DecisionPlan:
         cost: Planned cost of the best plan (eq. 31; ``inf`` if none).
         n_evaluations: Segments solved (calls of ``env.step`` past the mode check).
         n_refused: Modes refused at a decision state by ``mode_refusal``.
+        n_rejected: Complete plans that ``verify`` rejected (0 without it).
         complete: False when the budget stopped the search before it was exhausted.
         wall_time: Wall time [s].
     """
@@ -69,6 +70,7 @@ class DecisionPlan:
     cost: float = math.inf
     n_evaluations: int = 0
     n_refused: int = 0
+    n_rejected: int = 0
     complete: bool = True
     wall_time: float = 0.0
 
@@ -76,6 +78,46 @@ class DecisionPlan:
     def switch_times(self) -> list[float]:
         """The interior decision times (``starts[1:]``) [s]."""
         return self.starts[1:]
+
+
+class Rehearsal:
+    """Whole plans replayed in a nominal PyBullet world of the env's episode: a ``verify`` of
+    :func:`decision_search` that keeps only plans PyBullet executes to the goal.
+
+    The world is :meth:`~wag_gym.envs.WholeArmGraspEnv.rehearsal_copy`: the env's arguments,
+    task and grasp, the nominal plant. A plan passes when its actions, replayed from the
+    episode's start, end the episode with ``info["is_success"]``.
+
+    Args:
+        env: The native environment, reset (its task and grasp are rehearsed).
+
+    Attributes:
+        n_rehearsals: Plans replayed so far.
+        n_passed: Of them, the plans that reached the goal.
+    """
+
+    def __init__(self, env) -> None:
+        env = getattr(env, "unwrapped", env)
+        self._world = env.rehearsal_copy()
+        self._options = {"task": env.task, "grasp": env.grasp}
+        self.n_rehearsals = 0
+        self.n_passed = 0
+
+    def __call__(self, actions: list[NativeAction]) -> bool:
+        self.n_rehearsals += 1
+        self._world.reset(options=self._options)
+        success = False
+        for action in actions:
+            _, _, terminated, _, info = self._world.step(action)
+            if terminated:
+                success = bool(info["is_success"])
+                break
+        self.n_passed += success
+        return success
+
+    def close(self) -> None:
+        """Close the PyBullet world."""
+        self._world.close()
 
 
 def redundant(mode: ContactMode) -> bool:
@@ -155,6 +197,7 @@ def decision_search(
     observer: Callable[[str, float, float, dict], None] | None = None,
     on_state: Callable[[object], None] | None = None,
     fractions: Sequence[float] | None = None,
+    verify: Callable[[list[NativeAction]], bool] | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -176,6 +219,10 @@ def decision_search(
             step's info, with the same keys).
         on_state: Called as ``on_state(env)`` with the search's env at every decision state it
             expands, before its children (for statistics; it must not change the env's state).
+        verify: Called as ``verify(actions)`` with every complete plan that would become the
+            best; the plan counts only when it returns True (e.g. a :class:`Rehearsal` in
+            PyBullet), else it is dropped and counted in ``n_rejected``. Its actions start
+            from the env's current state.
 
     Returns:
         The :class:`DecisionPlan`.
@@ -205,7 +252,7 @@ def decision_search(
     if not env.redundancy:
         levels = [0.0]
     twin = env.planning_copy()
-    stats = {"evals": 0, "refused": 0}
+    stats = {"evals": 0, "refused": 0, "rejected": 0}
     best: dict = {"cost": math.inf, "path": None}
     stopped = False
 
@@ -241,12 +288,14 @@ def decision_search(
                             observer(str(mode), t0, t_end, info)
                     elif twin.episode_cost < best["cost"]:
                         step = [*path, (action, str(mode), t0, level, twin.continuing)]
-                        if terminated:
+                        if not terminated:
+                            expand(step)
+                        elif verify is not None and not verify([p[0] for p in step]):
+                            stats["rejected"] += 1
+                        else:
                             best["cost"], best["path"] = twin.episode_cost, step
                             if first_found:
                                 stopped = True
-                        else:
-                            expand(step)
                     twin.restore(state)
                     if stopped:
                         return
@@ -256,6 +305,7 @@ def decision_search(
         plan = _plan_of(best["path"], best["cost"], stats)
     else:
         plan = DecisionPlan(found=False, n_evaluations=stats["evals"], n_refused=stats["refused"])
+    plan.n_rejected = stats["rejected"]
     plan.complete = not stopped or (first_found and plan.found)
     plan.wall_time = time.perf_counter() - start
     return plan

@@ -10,7 +10,10 @@ not how PyBullet executes it), tell the candidate causes apart:
 1. **The encoding's bound.** :func:`baselines.search.decision_search` restricted to the
    actions of the agent's encoding (``fractions``: its ``K`` switching-time bins; its null
    levels): a task it solves has a plan the agent could emit. If the bound is high, the action
-   encoding is not what stops the agent.
+   encoding is not what stops the agent. With ``rehearsed_bound``, the same search on the
+   held-out split keeps only plans that also reach the goal when rehearsed in PyBullet
+   (:class:`baselines.search.Rehearsal`): the most any policy of this encoding can succeed on
+   in the benchmark's PyBullet physics, open loop.
 2. **The fit.** The zero-decision plan ``fixed-4`` and the shipped agent on the *train* split:
    an agent that fails training tasks the bound solves has not learned them (exploration,
    optimisation), whatever it would do on new tasks.
@@ -48,13 +51,15 @@ CONFIG_KEYS = (
     "bc_epochs",
     "bc_learning_rate",
     "bc_task_counts",
+    "rehearsed_bound",
 )
 SPLITS = ("train", "held_out")
 
 
-def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
-    """The bound per task and the demonstrations ``(obs, action, mask, task seed)``."""
-    from baselines.search import decision_search
+def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[dict, list]:
+    """The bound per task and the demonstrations ``(obs, action, mask, task seed)``; with
+    ``rehearse``, the bound of plans PyBullet also executes (no demonstrations)."""
+    from baselines.search import Rehearsal, decision_search
     from wag_gym.envs.encodings import encode_discrete
 
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
@@ -63,17 +68,27 @@ def _bound(env, tasks: list[int], cfg: dict) -> tuple[dict, list]:
     rows, demos = {}, []
     for seed in tasks:
         obs, _ = env.reset(options={"task_seed": seed})
-        plan = decision_search(
-            native, null_levels=levels, max_evaluations=cfg["max_evaluations"], fractions=fractions
-        )
+        rehearsal = Rehearsal(native) if rehearse else None
+        try:
+            plan = decision_search(
+                native,
+                null_levels=levels,
+                max_evaluations=cfg["max_evaluations"],
+                fractions=fractions,
+                verify=rehearsal,
+            )
+        finally:
+            if rehearsal is not None:
+                rehearsal.close()
         rows[seed] = {
             "found": plan.found,
             "cost": plan.cost if plan.found else None,
             "modes": " ".join(plan.modes),
             "n_evaluations": plan.n_evaluations,
+            "n_rehearsals": rehearsal.n_rehearsals if rehearse else 0,
             "wall_time": plan.wall_time,
         }
-        if not plan.found:
+        if not plan.found or rehearse:
             continue
         for action in plan.actions:  # replay through the encoding, recording what it saw
             mode, params = action
@@ -132,11 +147,20 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
         if split == "train":
             demos = d
     bound_time = time.perf_counter() - t0
+    rehearsed: dict = {}
+    if cfg.get("rehearsed_bound"):
+        rehearsed, _ = _bound(env, tasks["held_out"], cfg, rehearse=True)
+    rehearsed_time = time.perf_counter() - t0 - bound_time
     rows = {
         "bound": {s: {"success": sum(r["found"] for r in bound[s].values()), "n": len(bound[s])}
                   for s in SPLITS},
-        "fixed-4": {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS},
     }  # fmt: skip
+    if rehearsed:
+        rows["rehearsed bound"] = {
+            "held_out": {"success": sum(r["found"] for r in rehearsed.values()),
+                         "n": len(rehearsed)},
+        }  # fmt: skip
+    rows["fixed-4"] = {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS}
     shipped = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
     rows["shipped agent"] = {s: _evaluate(shipped, tasks[s]) for s in SPLITS}
     net = resolve_config("maskable_ppo", cfg["env_id"]).get("policy_kwargs", {})
@@ -174,9 +198,11 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
         "finished": utc_now(),
         "wall_time": time.perf_counter() - start,
         "bound_wall_time": bound_time,
+        "rehearsed_bound_wall_time": rehearsed_time,
         "n_demonstrations": len(demos),
         "rows": rows,
         "bound_per_task": bound,
+        "rehearsed_bound_per_task": rehearsed,
         "bc": bc_info,
         # held-out success against the tasks taught, the full split last (with bc_task_counts)
         "bc_scaling": [
@@ -191,8 +217,8 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
     return summary
 
 
-def _cell(entry: dict) -> str:
-    return f"{entry['success']}/{entry['n']}"
+def _cell(entry: dict | None) -> str:
+    return "-" if entry is None else f"{entry['success']}/{entry['n']}"
 
 
 def _table(s: dict, tasks: dict) -> str:
@@ -202,10 +228,11 @@ def _table(s: dict, tasks: dict) -> str:
         "",
         f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
         f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s "
-        f"(the bound's searches {s['bound_wall_time']:.0f} s). Config `{s['config']}` (SHA-256 "
+        f"(the bound's searches {s['bound_wall_time']:.0f} s, the rehearsed bound's "
+        f"{s['rehearsed_bound_wall_time']:.0f} s). Config `{s['config']}` (SHA-256 "
         f"{s['config_sha256'][:12]}): "
         + ", ".join(f"{k}={v}" for k, v in s["settings"].items())
-        + ". Model physics; the tier's train split "
+        + ". Model physics (the rehearsed bound: also PyBullet); the tier's train split "
         f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
         "",
         "| policy | train success | held-out success | held-out sequences | held-out successes "
@@ -215,6 +242,8 @@ def _table(s: dict, tasks: dict) -> str:
     for name, r in s["rows"].items():
         label = {
             "bound": "bound: exhaustive over the encoding's actions (time bins, null levels)",
+            "rehearsed bound": "rehearsed bound: the bound's plans that PyBullet also executes "
+            "(held-out split)",
             "fixed-4": "fixed-4 (zero decisions: all-rolling, four equal segments)",
         }.get(name, name)
         if "taught" in r:
@@ -222,7 +251,7 @@ def _table(s: dict, tasks: dict) -> str:
         h = r["held_out"]
         seqs = h.get("sequences", "")
         slide = h.get("sliding_or_whole_arm", "")
-        lines.append(f"| {label} | {_cell(r['train'])} | {_cell(h)} | {seqs} | {slide} |")
+        lines.append(f"| {label} | {_cell(r.get('train'))} | {_cell(h)} | {seqs} | {slide} |")
     lines += [
         "",
         f"Behaviour cloning fits {s['n_demonstrations']} decisions of the bound's train-split "

@@ -23,6 +23,9 @@ policies:
   - {name: planner-2, kind: planner, params: {it_max: 2}, seeds: [0, 1, 2]}
   - {name: planner-10, kind: planner, params: {it_max: 10}, seeds: [0, 1, 2]}
   - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000}}
+  # the same search with the simulator in the loop: a complete plan counts only when it also
+  # reaches the goal rehearsed in a nominal PyBullet world of the task (baselines.search.Rehearsal)
+  - {name: exhaustive-rehearsed, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000, rehearse: true}}
   # the shipped agent of the tier (python -m agents.train --algo maskable_ppo --env-id
   # WholeArmGraspDexterousDiscrete-v0 --timesteps 30000 --n-envs 2 --seed 0, then
   # python -m agents.ship on the run), acting through its Discrete(240) encoding

@@ -341,7 +341,8 @@ class WholeArmGraspEnv(gym.Env):
       behaviour), ``info["feedback"]``, ``["plant"]``, ``["contacts_measured"]``,
       ``["start_gap"]`` and ``["start_slip"]``, :attr:`plant`, and the
       ``WholeArmGraspMismatch*-v0`` and ``WholeArmGraspDexterousMismatch*-v0`` ids (closed loop
-      under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``).
+      under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``) and
+      :meth:`rehearsal_copy` (a nominal PyBullet world for plans rehearsed before they run).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -666,6 +667,36 @@ class WholeArmGraspEnv(gym.Env):
         twin._physics.reset(self.task, self.grasp.theta, self.mode)
         twin.segments = list(self.segments)
         twin._np_random = copy.deepcopy(self._np_random)  # the copy never advances ours
+        return twin
+
+    def rehearsal_copy(self) -> WholeArmGraspEnv:
+        """A PyBullet copy of this env at its episode's start, with the nominal plant.
+
+        A planner may rehearse a whole plan there before it commits to it: the simulator in
+        the loop. The copy has the same arguments, this episode's task and grasp and the start
+        state, whatever has happened since. Its plant is the nominal one even when this env
+        draws a mismatch, which the planner never sees. Close the copy when done; replay a
+        plan on it with :meth:`reset` ``(options={"task": ..., "grasp": ...})``.
+
+        Raises:
+            RuntimeError: before ``reset`` or after ``close``.
+        """
+        if self._status not in ("running", "terminated"):
+            raise RuntimeError(f"rehearsal_copy() needs a reset env (status {self._status!r})")
+        twin = copy.copy(self)
+        twin.physics = "pybullet"
+        twin.mismatch = None
+        twin.plant = None
+        twin.render_mode = None
+        twin._window = HumanWindow(self.metadata["render_fps"])
+        twin._physics = make_physics(
+            "pybullet", self.execution_settings, self.solver_settings, self.min_segment
+        )
+        twin._np_random = copy.deepcopy(self._np_random)  # the copy never advances ours
+        twin._reset_state()
+        twin._physics.reset(twin.task, twin.theta, twin.mode, None)
+        twin._update_contact_positions()
+        twin._status = "running"
         return twin
 
     @property
