@@ -108,7 +108,7 @@ def test_a_gap_at_a_measured_start_closes_within_the_stabilisation_time(task, gr
 
 def test_model_physics_closed_loop_is_the_open_loop_bit_for_bit():
     runs = []
-    for feedback in ("open", "closed"):
+    for feedback in ("open", "closed", "fallback"):
         env = gym.make("WholeArmGraspDexterous-v0", physics="model", feedback=feedback).unwrapped
         env.reset(seed=0, options={"task_seed": 1})
         rng = np.random.default_rng(3)
@@ -123,7 +123,7 @@ def test_model_physics_closed_loop_is_the_open_loop_bit_for_bit():
             if term:
                 break
         runs.append(trace)
-    assert runs[0] == runs[1]
+    assert runs[0] == runs[1] == runs[2]
 
 
 def test_closed_loop_starts_from_the_measured_state_and_is_bit_identical_under_a_seed():
@@ -191,6 +191,38 @@ def test_closed_loop_masks_are_the_refusals_at_the_measured_state():
     assert all(mask[i] == ok[i] for i in canon)
     assert not any(mask[i] for i in range(16) if i not in canon)
     env.close()
+
+
+def test_fallback_plans_a_segment_refused_at_the_measured_state_from_the_planned_one():
+    """Tier task 5, planner-2's plan, no mismatch: at finger 1's touch (t = 0.785 s) PyBullet's
+    impact leaves an acceleration spike, and SS-S needs a tensile force from the measured state.
+    The closed loop fails there; the fallback plans that segment from the planned state, is the
+    closed loop bit for bit before it, and reaches the goal."""
+    runs = {}
+    for feedback in ("closed", "fallback"):
+        env = gym.make("WholeArmGraspDexterous-v0", feedback=feedback).unwrapped
+        obs, _ = env.reset(options={"task_seed": 5})
+        policy = make_policy("planner", it_max=2, seed=0)
+        policy.reset(env)
+        steps = []
+        while True:
+            action = policy.act(obs, env)
+            mode = decode_mode(int(action[0]), env.contacts)
+            why, mask = env.mode_refusal(mode)[0], env.action_masks()
+            obs, _, term, _, info = env.step(action)
+            steps.append((obs.tobytes(), why, bool(mask[int(action[0])]), info["fallback"]))
+            if term:
+                break
+        runs[feedback] = (steps, info)
+        env.close()
+    closed, fallback = runs["closed"][0], runs["fallback"][0]
+    assert "tensile normal force" in runs["closed"][1]["failure"]
+    k = len(closed) - 1  # the closed loop's refused decision
+    assert "tensile normal force" in closed[k][1]
+    assert [s[0] for s in fallback[:k]] == [s[0] for s in closed[:k]]
+    assert not any(s[3] for s in fallback[:k])
+    assert fallback[k][1] == "" and fallback[k][2] and fallback[k][3]  # admitted, fell back
+    assert runs["fallback"][1]["is_success"], runs["fallback"][1]["failure"]
 
 
 # ---------------------------------------------------------------- the mismatch draw

@@ -260,3 +260,64 @@ def test_search_over_an_encodings_fractions_replays_in_that_encoding():
     assert enc.unwrapped.episode_cost == pytest.approx(plan.cost, rel=1e-12)
     with pytest.raises(ValueError, match="fractions"):
         decision_search(_model(), fractions=[1.5])
+
+
+# ------------------------------------------------------------ rehearsal (simulator in the loop)
+def _same_actions(a, b) -> bool:
+    return len(a) == len(b) and all(
+        int(x[0]) == int(y[0]) and np.array_equal(x[1], y[1]) for x, y in zip(a, b, strict=True)
+    )
+
+
+def test_verify_keeps_the_cheapest_plan_it_accepts():
+    plain = decision_search(_model(), grid=0.5)
+    everything = decision_search(_model(), grid=0.5, verify=lambda actions: True)
+    assert _same_actions(everything.actions, plain.actions) and everything.cost == plain.cost
+    assert everything.n_rejected == 0 and plain.n_rejected == 0
+    # reject the optimum alone: the next cheapest plan wins, one rejection
+    second = decision_search(
+        _model(), grid=0.5, verify=lambda actions: not _same_actions(actions, plain.actions)
+    )
+    assert second.found and second.n_rejected == 1 and second.cost >= plain.cost
+    assert not _same_actions(second.actions, plain.actions)
+    nothing = decision_search(_model(), grid=0.5, verify=lambda actions: False)
+    assert not nothing.found and nothing.complete and nothing.n_rejected >= 2
+
+
+def test_a_rehearsal_runs_the_plan_in_a_nominal_pybullet_world():
+    import math
+
+    from baselines.search import Rehearsal
+
+    env = WholeArmGraspEnv(mismatch=True)  # PyBullet with a drawn plant
+    env.reset(seed=3)
+    twin = env.rehearsal_copy()
+    assert twin.physics == "pybullet" and twin.plant is None and env.plant is not None
+    twin.close()
+    one = [_act(env, "-R-R")]  # the paper's task in one rolling segment: PyBullet executes it
+    assert Rehearsal(env)(one)
+    # a goal tolerance below PyBullet's ~1 mm tracking error: the model reaches the goal, the
+    # rehearsal (which has the env's arguments) does not
+    tight = _model(goal_tolerance=(1e-4, math.radians(0.01)))
+    assert tight.step(one[0])[4]["is_success"]
+    tight.reset(seed=0)
+    rehearsal = Rehearsal(tight)
+    assert not rehearsal(one) and (rehearsal.n_rehearsals, rehearsal.n_passed) == (1, 0)
+    rehearsal.close()
+    assert env.t == 0.0 and env.decisions == 0 and tight.t == 0.0  # the envs are untouched
+    env.close()
+    with pytest.raises(RuntimeError, match="reset env"):
+        WholeArmGraspEnv(physics="model").rehearsal_copy()
+
+
+def test_the_rehearsed_exhaustive_policy_replays_only_what_pybullet_executes():
+    import math
+
+    from baselines.policies import ExhaustivePolicy
+
+    tight = _model(goal_tolerance=(1e-4, math.radians(0.01)))
+    policy = ExhaustivePolicy(grid=0.5, max_evaluations=12, rehearse=True)
+    policy.reset(tight)
+    assert not policy.result.found and policy.n_rehearsals == policy.result.n_rejected >= 1
+    with pytest.raises(ValueError, match="rehearse must be True or False, got 'yes'"):
+        ExhaustivePolicy(rehearse="yes")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import functools
@@ -49,13 +50,13 @@ __all__ = ["WholeArmGraspEnv", "Segment", "candidate_modes"]
 OBS_SIZE = 37
 _TASK_FAMILIES = ("default", "random", "dexterous")
 _EVENT_RULES = ("join", "decide")
-_FEEDBACK = ("open", "closed")
+_FEEDBACK = ("open", "closed", "fallback")
 
 #: The attributes that make up an episode's state (:meth:`WholeArmGraspEnv.snapshot`).
 _EPISODE_STATE = (
     "t", "decisions", "theta", "theta_dot", "mode", "q_measured", "theta_measured",
     "theta_dot_measured", "contact_positions", "episode_cost", "segments", "_touch", "_poly",
-    "_contacts_after", "_end_slip", "_status", "_measured",
+    "_contacts_after", "_end_slip", "_status", "_measured", "_planned_joints",
 )  # fmt: skip
 #: Why ``step`` refuses, by the env's status (``"running"``: it steps).
 _NOT_RUNNING = {
@@ -179,6 +180,18 @@ class WholeArmGraspEnv(gym.Env):
     stopping touch the new link's penetration of at most one step's approach), and
     ``info["contacts_measured"]`` the links PyBullet found touching at the segment's end. With
     ``physics="model"`` the world is the model and ``"closed"`` equals ``"open"`` bit for bit.
+
+    From a measured state the model refuses many segments that it admits from its own planned
+    state: at a touch PyBullet's impact leaves a velocity jump and an acceleration spike, and a
+    mode whose forces are fixed by the object's motion (``2 n_R + n_S = 3``, e.g. SS-S) then
+    needs a tensile normal force (eq. 6). ``feedback="fallback"`` starts each decision from the
+    measured state as ``"closed"`` does, but where the model refuses the segment from there it
+    plans that segment from the model's planned state (the joints' planned end state and the
+    object's planned pose, as ``"open"`` does) and PyBullet tracks it from where the world is:
+    open loop for that segment only. ``info["fallback"]`` marks such a segment; the masks and
+    :meth:`mode_refusal` admit a mode that either state admits. ``"fallback"`` equals
+    ``"closed"`` whenever the measured state is admitted, and ``"open"`` with
+    ``physics="model"``.
 
     **Model-plant mismatch** (``mismatch=True``, the ``*Mismatch*`` ids): every reset draws a
     plant from ``np_random`` (``reset(seed=...)`` fixes it) that PyBullet simulates and the model
@@ -322,7 +335,8 @@ class WholeArmGraspEnv(gym.Env):
     * ``release``: ``False`` (default, contacts never break) or ``True`` (a decision may release
       one link; see *Action Space*).
     * ``feedback``: ``"open"`` (default: the next decision starts from the model's planned end
-      state) or ``"closed"`` (from PyBullet's measured state; see *Closed loop*).
+      state), ``"closed"`` (from PyBullet's measured state; see *Closed loop*) or
+      ``"fallback"`` (measured where the model admits it, else planned; same section).
     * ``mismatch``: ``False`` (default), ``True`` (the default ranges), a
       :class:`~wag_gym.envs.mismatch.MismatchRanges` or a fixed
       :class:`~wag_gym.envs.mismatch.PlantDraw` (see *Model-plant mismatch*).
@@ -375,8 +389,8 @@ class WholeArmGraspEnv(gym.Env):
             raise ValueError(f"event_rule must be 'join' or 'decide', got {event_rule!r}")
         if not isinstance(feedback, str) or feedback not in _FEEDBACK:
             raise ValueError(
-                f"feedback must be 'open' (the model's planned state) or 'closed' (PyBullet's "
-                f"measured state), got {feedback!r}"
+                f"feedback must be 'open' (the model's planned state), 'closed' (PyBullet's "
+                f"measured state) or 'fallback' (measured, else planned), got {feedback!r}"
             )
         self.mismatch = check_mismatch(mismatch)
         for name, flag in (
@@ -500,7 +514,17 @@ class WholeArmGraspEnv(gym.Env):
         mode = decode_mode(index, self.contacts)
         t_next = self._next_time(frac)
         info = self._info(mode=str(mode), switch_time=t_next, null_motion=null_motion)
+        before = dict(info)
         plan, failure, code = self._plan_segment(mode, t_next, null_motion, info)
+        if failure and self._can_fall_back():  # the segment from the model's planned state
+            retry = dict(before)
+            measured = self._start_from_plan()
+            plan_b, failure_b, code_b = self._plan_segment(mode, t_next, null_motion, retry)
+            if failure_b:  # refused from both: the measured start's refusal is the answer
+                self._measured, self.theta, self.theta_dot = measured
+            else:
+                plan, failure, code, info = plan_b, failure_b, code_b, retry
+                info["fallback"] = True
         outcome = None
         if not failure:
             outcome = self._physics.run(plan)
@@ -561,15 +585,23 @@ class WholeArmGraspEnv(gym.Env):
             Boolean array of shape (:attr:`n_modes`,).
         """
         canon, counted, codes = candidate_modes(self.contacts, self.n_modes)
+        mask = self._admitted(counted, codes)
+        if self._can_fall_back():  # a mode the planned state admits is admitted too
+            with self._planned_start():
+                mask |= self._admitted(counted, codes)
+        if not mask.any():
+            mask[counted if len(counted) else canon] = True
+        return mask
+
+    def _admitted(self, counted: np.ndarray, codes: np.ndarray) -> np.ndarray:
+        """The feasible ``counted`` modes (their ``codes``) at the current start state alone."""
         mask = np.zeros(self.n_modes, dtype=bool)
         if len(counted) and not self._moving:
             verdicts, _, _ = check_feasibility_batch(modes=codes, **self._check_args())
             mask[counted] = verdicts == 0
         elif len(counted):  # a moving state: per mode (its own inelastic touch, switch rule)
             for i in counted:
-                mask[i] = self.mode_refusal(decode_mode(int(i), self.contacts))[1] == 0
-        if not mask.any():
-            mask[counted if len(counted) else canon] = True
+                mask[i] = self._refusal(decode_mode(int(i), self.contacts))[1] == 0
         return mask
 
     def render(self):
@@ -864,8 +896,43 @@ class WholeArmGraspEnv(gym.Env):
     def mode_refusal(self, mode: ContactMode | str) -> tuple[str, FailureCode]:
         """Why ``mode`` cannot start now (``("", NONE)`` if it can): (22)-(28) and eq. 32 at the
         current state (moving: after the mode's inelastic touch), then the switch rule. The
-        verdict of :meth:`action_masks` and of :meth:`step`'s check, mode by mode."""
-        mode = ContactMode.parse(mode)
+        verdict of :meth:`action_masks` and of :meth:`step`'s check, mode by mode. With
+        ``feedback="fallback"`` a mode refused at the measured state is admitted when the
+        model's planned state admits it."""
+        why, code = self._refusal(ContactMode.parse(mode))
+        if why and self._can_fall_back():
+            with self._planned_start():
+                if not self._refusal(ContactMode.parse(mode))[0]:
+                    return "", FailureCode.NONE
+        return why, code
+
+    def _can_fall_back(self) -> bool:
+        """Whether a refusal at the measured state may fall back to the planned one."""
+        return (
+            self.feedback == "fallback"
+            and self._measured is not None
+            and self._planned_joints is not None
+        )
+
+    def _start_from_plan(self) -> tuple:
+        """Start the next segment from the model's planned state instead of the measured one
+        (``feedback="fallback"``); returns the measured start ``(measured, theta, theta_dot)``."""
+        measured = (self._measured, self.theta, self.theta_dot)
+        self._measured = None
+        self.theta, self.theta_dot = (a.copy() for a in self._planned_joints)
+        return measured
+
+    @contextlib.contextmanager
+    def _planned_start(self):
+        """The model's planned state as the decision's start while the block runs."""
+        measured = self._start_from_plan()
+        try:
+            yield
+        finally:
+            self._measured, self.theta, self.theta_dot = measured
+
+    def _refusal(self, mode: ContactMode) -> tuple[str, FailureCode]:
+        """:meth:`mode_refusal` at the current start state alone."""
         try:
             released = released_link(action_index(mode, self.contacts))
         except ValueError as exc:
@@ -981,7 +1048,8 @@ class WholeArmGraspEnv(gym.Env):
         self.q_measured = outcome.q
         self.theta_measured = outcome.theta
         self.theta_dot_measured = outcome.theta_dot
-        measured = outcome.measured if self.feedback == "closed" else None
+        measured = outcome.measured if self.feedback != "open" else None
+        self._planned_joints = (plan.theta[-1].copy(), plan.theta_dot[-1].copy())
         self._measured = measured
         if measured is None:
             self.theta = plan.theta[-1].copy()
@@ -1136,6 +1204,8 @@ class WholeArmGraspEnv(gym.Env):
         self._end_slip = np.zeros(4)
         # the measured state the next decision starts from (closed loop), else None
         self._measured: MeasuredState | None = None
+        # the joints' planned end state of the last segment (the fallback's start), else None
+        self._planned_joints: tuple[np.ndarray, np.ndarray] | None = None
 
     def _check_args(self) -> dict:
         """Arguments of the feasibility checks at the current switching time (object at rest;
@@ -1219,6 +1289,7 @@ class WholeArmGraspEnv(gym.Env):
             "new_contacts_measured": (),
             "contacts_measured": (),
             "feedback": self.feedback,
+            "fallback": False,
             "plant": {} if self.plant is None else self.plant.as_dict(),
             "start_gap": 0.0,
             "start_slip": 0.0,
