@@ -133,11 +133,12 @@ def _feedback(section: dict, entry: dict) -> str:
 
 
 def _pairs(section: dict, summary: dict) -> list[dict]:
-    """Closed against open loop for every policy (same kind and params) run both ways."""
+    """Closed (or fallback) against open loop for every policy (same kind and params) run both
+    ways."""
     out = []
     entries = section["policies"]
     for closed in entries:
-        if _feedback(section, closed) != "closed":
+        if _feedback(section, closed) == "open":
             continue
         for opened in entries:
             same = (opened["kind"], opened["params"]) == (closed["kind"], closed["params"])

@@ -24,7 +24,8 @@ held-out tasks, the same env seeds), tell apart what stops the policies there:
    the held-out tasks, for each *plant* of the config: a fixed plant with one drawn quantity at
    its range's edge and the rest nominal (``mismatch=PlantDraw(...)``), or ``drawn``: the
    episodes' own draws. Each runs with each *execution*: the feedback (``open``: replay the
-   plan; ``closed``: every decision from the measured state) and the executor's PD gains
+   plan; ``closed``: every decision from the measured state; ``fallback``: from the measured
+   state where the model admits it, else from the planned one) and the executor's PD gains
    (:class:`wag_gym.sim.executor.ExecutionSettings`). Success and executed cost say which
    quantity breaks the plan in the plant, and whether stiffer tracking absorbs it.
 
@@ -275,11 +276,11 @@ def _check_execution(ex, where: str) -> dict:
         if len(set(names)) != len(names):
             raise UsageError(f"{where}: execution.{key} names must be unique, got {names}")
     for e in ex["executions"]:
-        if e.get("feedback") not in ("open", "closed") or not all(
+        if e.get("feedback") not in ("open", "closed", "fallback") or not all(
             isinstance(e.get(k), (int, float)) and e[k] >= 0 for k in ("kp", "kd")
         ):
             raise UsageError(
-                f"{where}: execution {e['name']!r} needs feedback open or closed and "
+                f"{where}: execution {e['name']!r} needs feedback open, closed or fallback and "
                 f"gains kp, kd >= 0, got {e!r}"
             )
     return ex

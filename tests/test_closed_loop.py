@@ -392,7 +392,7 @@ def test_closed_loop_experiment_quick(tmp_path):
     assert (tmp_path / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((tmp_path / "summary.json").read_text())
     pairs = summary["sections"]["nominal"]["closed_vs_open"]
-    assert {p["closed"] for p in pairs} >= {"fixed-4-closed", "receding-10"}
+    assert {p["closed"] for p in pairs} >= {"fixed-4-closed", "receding-10", "fixed-4-fallback"}
     for name in ("mismatch", "nominal"):
         assert (tmp_path / f"records_{name}.csv").stat().st_size > 0
     row = summary["sections"]["mismatch"]["policies"]["receding-10"]["default"]
@@ -410,7 +410,7 @@ def test_closed_loop_configs(tmp_path):
         full["sections"]["mismatch"]["task_seeds"]
     )
     assert small["sections"]["mismatch"]["policies"] == full["sections"]["mismatch"]["policies"]
-    assert small["base_units"]["mismatch"] == 6 * 29 * 3 and full["base_units"] is None
+    assert small["base_units"]["mismatch"] == 9 * 29 * 3 and full["base_units"] is None
     assert len(small["sections"]["mismatch"]["task_seeds"]) == 5
     bad = tmp_path / "bad.yaml"
     bad.write_text("sections: {a: {policies: [{kind: fixed}]}}\nfigure: {env: X}\n")

@@ -205,7 +205,7 @@ def _execution(plants: str = "{name: a}", execs: str = "{name: e, feedback: open
         (
             "variants: [{name: x, fields: []}]\n"
             + _execution(execs="{name: e, feedback: shut, kp: 1, kd: 0}"),
-            "needs feedback open or closed",
+            "needs feedback open, closed or fallback",
         ),
     ],
 )

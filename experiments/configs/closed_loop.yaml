@@ -7,8 +7,11 @@
 # The zero-decision plan and the open-loop replays of the planner and exhaustive plans run with
 # `feedback: open` (today's execution); `-closed` rows execute the same decisions from the
 # measured state; the receding-horizon planner re-plans from the measured state at every
-# decision. Section `nominal`: the paper's task without mismatch, every policy open and closed
-# (the closed loop should reproduce today's open-loop execution: success and cost within 2 %).
+# decision. `-fallback` rows run with `feedback: fallback`: closed loop, except that a segment the
+# model refuses from the measured state is planned from the model's planned state (open loop
+# for that segment; wag_gym.envs.WholeArmGraspEnv, *Closed loop*). Section `nominal`: the paper's
+# task without mismatch, every policy open and closed (the closed loop should reproduce today's
+# open-loop execution: success and cost within 2 %).
 #
 # The full run (530 episodes) is the committed one (results/closed_loop/table.md: 2138 s with
 # --ray --workers 2 on the 2-core machine); closed_loop_small.yaml is a smaller run of it.
@@ -28,6 +31,9 @@ sections:
       - {name: planner-10-closed, kind: planner, params: {it_max: 10, seed: 0}}
       - {name: exhaustive, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000}, env_kwargs: {feedback: open}}
       - {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}}
+      - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
+      - {name: planner-10-fallback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
     reference: exhaustive
   nominal:
     title: Without mismatch (the default task), open against closed loop
@@ -43,6 +49,8 @@ sections:
       - {name: exhaustive-closed, kind: exhaustive, params: {grid: 0.25}, env_kwargs: {feedback: closed}}
       - {name: receding-10-open, kind: receding, params: {it_max: 10, seed: 0}}
       - {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: closed}}
+      - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
+      - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
     reference: exhaustive
 
 # planned vs executed object trajectories, open loop against closed loop, same mismatch draw

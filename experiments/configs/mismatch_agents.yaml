@@ -2,7 +2,9 @@
 # experiments.benchmark --config experiments/configs/mismatch_agents.yaml --out
 # results/mismatch_agents): the default task and the tier's 28 held-out tasks, 3 plant draws
 # each (the draws of experiments/configs/closed_loop.yaml: task N's are 1000 (N + 1) + 0, 1, 2),
-# every policy on the measured state (the Mismatch ids' feedback="closed").
+# every policy on the measured state (the Mismatch ids' feedback="closed"); the `-fallback` rows
+# with feedback="fallback" (a segment the model refuses from the measured state is planned from
+# the model's planned state: open loop for that segment).
 #
 # agent-mismatch: the shipped tier agent (agents/pretrained/WholeArmGraspDexterousDiscrete-v0,
 # trained in the model) trained on for 6000 steps in PyBullet under mismatch:
@@ -24,6 +26,9 @@ policies:
   - {name: fixed-4, kind: fixed, params: {n_segments: 4}}
   - {name: agent-model, kind: agent, params: {pretrained: WholeArmGraspDexterousDiscrete-v0}}
   - {name: agent-mismatch, kind: agent, params: {pretrained: WholeArmGraspDexterousMismatchDiscrete-v0}}
+  - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
+  - {name: agent-model-fallback, kind: agent, params: {pretrained: WholeArmGraspDexterousDiscrete-v0}, env_kwargs: {feedback: fallback}}
+  - {name: agent-mismatch-fallback, kind: agent, params: {pretrained: WholeArmGraspDexterousMismatchDiscrete-v0}, env_kwargs: {feedback: fallback}}
 reference: fixed-4
 figures:
   planner: {it_max: 2, seed: 3}

@@ -11,8 +11,9 @@
 #
 # 2. What breaks the execution: execution.policy (planner it_max 2: 0.8 s per task) in PyBullet
 # on the held-out tasks under each plant (a fixed plant: one quantity at its range's edge,
-# wag_gym/envs/mismatch.py; `drawn`: the episodes' own draws) with each execution (feedback and
-# the executor's PD gains; 150 / 3 are the defaults of wag_gym.sim.executor.ExecutionSettings).
+# wag_gym/envs/mismatch.py; `drawn`: the episodes' own draws) with each execution (feedback:
+# open, closed or fallback, the env's `feedback`; the executor's PD gains: 150 / 3 are the
+# defaults of wag_gym.sim.executor.ExecutionSettings).
 env: WholeArmGraspDexterousMismatch-v0
 task_seeds: held_out
 include_default: true
@@ -46,6 +47,8 @@ execution:
     - {name: closed kp150, feedback: closed, kp: 150.0, kd: 3.0}
     - {name: open kp1000, feedback: open, kp: 1000.0, kd: 10.0}
     - {name: closed kp1000, feedback: closed, kp: 1000.0, kd: 10.0}
+    - {name: fallback kp150, feedback: fallback, kp: 150.0, kd: 3.0}
+    - {name: fallback kp1000, feedback: fallback, kp: 1000.0, kd: 10.0}
 
 # --quick: a tiny run for the tests
 quick:

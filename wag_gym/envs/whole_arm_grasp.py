@@ -899,10 +899,11 @@ class WholeArmGraspEnv(gym.Env):
         verdict of :meth:`action_masks` and of :meth:`step`'s check, mode by mode. With
         ``feedback="fallback"`` a mode refused at the measured state is admitted when the
         model's planned state admits it."""
-        why, code = self._refusal(ContactMode.parse(mode))
+        mode = ContactMode.parse(mode)
+        why, code = self._refusal(mode)
         if why and self._can_fall_back():
             with self._planned_start():
-                if not self._refusal(ContactMode.parse(mode))[0]:
+                if not self._refusal(mode)[0]:
                     return "", FailureCode.NONE
         return why, code
 
