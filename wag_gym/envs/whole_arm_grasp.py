@@ -687,18 +687,11 @@ class WholeArmGraspEnv(gym.Env):
         Raises:
             RuntimeError: before ``reset`` or after ``close``.
         """
-        if self._status not in ("running", "terminated"):
-            raise RuntimeError(f"planning_copy() needs a reset env (status {self._status!r})")
-        twin = copy.copy(self)
-        twin.physics = "model"
+        twin = self._twin("model", "planning_copy")
         # copy.copy marked a PyBullet env's copy "unpickled"; this one has its (model) world
         twin._status = self._status
-        twin.render_mode = None
-        twin._window = HumanWindow(self.metadata["render_fps"])
-        twin._physics = make_physics("model", None, self.solver_settings, self.min_segment)
         twin._physics.reset(self.task, self.grasp.theta, self.mode)
         twin.segments = list(self.segments)
-        twin._np_random = copy.deepcopy(self._np_random)  # the copy never advances ours
         return twin
 
     def rehearsal_copy(self) -> WholeArmGraspEnv:
@@ -713,22 +706,28 @@ class WholeArmGraspEnv(gym.Env):
         Raises:
             RuntimeError: before ``reset`` or after ``close``.
         """
-        if self._status not in ("running", "terminated"):
-            raise RuntimeError(f"rehearsal_copy() needs a reset env (status {self._status!r})")
-        twin = copy.copy(self)
-        twin.physics = "pybullet"
+        twin = self._twin("pybullet", "rehearsal_copy")
         twin.mismatch = None
         twin.plant = None
-        twin.render_mode = None
-        twin._window = HumanWindow(self.metadata["render_fps"])
-        twin._physics = make_physics(
-            "pybullet", self.execution_settings, self.solver_settings, self.min_segment
-        )
-        twin._np_random = copy.deepcopy(self._np_random)  # the copy never advances ours
         twin._reset_state()
         twin._physics.reset(twin.task, twin.theta, twin.mode, None)
         twin._update_contact_positions()
         twin._status = "running"
+        return twin
+
+    def _twin(self, physics: str, caller: str) -> WholeArmGraspEnv:
+        """A copy of this env (same arguments and episode) with its own world of ``physics``,
+        not yet reset, no rendering, and its own ``np_random`` (the copy never advances ours)."""
+        if self._status not in ("running", "terminated"):
+            raise RuntimeError(f"{caller}() needs a reset env (status {self._status!r})")
+        twin = copy.copy(self)
+        twin.physics = physics
+        twin.render_mode = None
+        twin._window = HumanWindow(self.metadata["render_fps"])
+        twin._physics = make_physics(
+            physics, self.execution_settings, self.solver_settings, self.min_segment
+        )
+        twin._np_random = copy.deepcopy(self._np_random)
         return twin
 
     @property
