@@ -410,7 +410,7 @@ def test_closed_loop_configs(tmp_path):
         full["sections"]["mismatch"]["task_seeds"]
     )
     assert small["sections"]["mismatch"]["policies"] == full["sections"]["mismatch"]["policies"]
-    assert small["base_units"]["mismatch"] == 9 * 29 * 3 and full["base_units"] is None
+    assert small["base_units"]["mismatch"] == 10 * 29 * 3 and full["base_units"] is None
     assert len(small["sections"]["mismatch"]["task_seeds"]) == 5
     bad = tmp_path / "bad.yaml"
     bad.write_text("sections: {a: {policies: [{kind: fixed}]}}\nfigure: {env: X}\n")

@@ -34,6 +34,9 @@ sections:
       - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
       - {name: planner-10-fallback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      # the exhaustive search with the simulator in the loop (rehearsed in a nominal PyBullet
+      # world: the planner never sees the draw), replayed open loop
+      - {name: exhaustive-rehearsed, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000, rehearse: true}, env_kwargs: {feedback: open}}
     reference: exhaustive
   nominal:
     title: Without mismatch (the default task), open against closed loop
