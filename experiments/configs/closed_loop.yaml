@@ -13,8 +13,10 @@
 # task without mismatch, every policy open and closed (the closed loop should reproduce today's
 # open-loop execution: success and cost within 2 %).
 #
-# The full run (530 episodes) is the committed one (results/closed_loop/table.md: 2138 s with
-# --ray --workers 2 on the 2-core machine); closed_loop_small.yaml is a smaller run of it.
+# The committed table (results/closed_loop/table.md, 880 episodes) is the full run in two parts on
+# the 2-core machine with --ray --workers 2: 530 episodes in 2138 s at ac737c9, then --resume for
+# the fallback and rehearsed rows, 350 episodes in 1762 s; closed_loop_small.yaml is a smaller
+# run of it.
 
 sections:
   mismatch:

@@ -355,8 +355,9 @@ class WholeArmGraspEnv(gym.Env):
       behaviour), ``info["feedback"]``, ``["plant"]``, ``["contacts_measured"]``,
       ``["start_gap"]`` and ``["start_slip"]``, :attr:`plant`, and the
       ``WholeArmGraspMismatch*-v0`` and ``WholeArmGraspDexterousMismatch*-v0`` ids (closed loop
-      under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``) and
-      :meth:`rehearsal_copy` (a nominal PyBullet world for plans rehearsed before they run).
+      under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``),
+      ``feedback="fallback"`` with ``info["fallback"]``, and :meth:`rehearsal_copy` (a nominal
+      PyBullet world for plans rehearsed before they run).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
