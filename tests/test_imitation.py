@@ -59,10 +59,17 @@ def test_agent_limits_quick_run(tmp_path):
     assert agent_limits.main(["--quick", "--out", str(tmp_path)]) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     rows = s["rows"]
-    assert set(rows) == {"bound", "fixed-4", "shipped agent", "BC seed 0",
+    assert set(rows) == {"bound", "rehearsed bound", "fixed-4", "shipped agent", "BC seed 0",
                          "BC seed 0, 1 train tasks"}  # fmt: skip
     for name, r in rows.items():
-        assert r["train"]["n"] == r["held_out"]["n"] == 2, name
+        assert r.get("train", {"n": 2})["n"] == r["held_out"]["n"] == 2, name
+    # a plan PyBullet executes is a plan the model found: the rehearsed bound is at most the bound
+    rehearsed = s["rehearsed_bound_per_task"]
+    assert "train" not in rows["rehearsed bound"] and len(rehearsed) == 2
+    assert rows["rehearsed bound"]["held_out"]["success"] <= rows["bound"]["held_out"]["success"]
+    for seed, r in rehearsed.items():
+        assert r["n_rehearsals"] >= r["found"], seed  # a found plan was rehearsed
+        assert r["found"] <= s["bound_per_task"]["held_out"][seed]["found"], seed
     # the bound's plans replay through the encoding and teach the clones
     assert rows["bound"]["train"]["success"] == 2 and s["n_demonstrations"] >= 2
     taught = rows["BC seed 0, 1 train tasks"]["taught"]
