@@ -730,6 +730,10 @@ class RecedingHorizonPolicy(Policy):
         null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
         retries: Redraws of a switching time with no feasible mode (``decision_planner``).
         max_frontier: Subgoals expanded per step at most (``decision_planner``).
+        max_segment: None (default): execute the plan's whole first segment. Else execute at
+            most ``max_segment`` seconds of it, in its mode, and re-plan there: more frequent
+            feedback in closed loop, at the cost of a stop at that extra switch (eq. 30) and a
+            plan more per episode. A first segment that ends at a touch is cut the same way.
 
     Attributes:
         results: The :class:`~baselines.search.DecisionPlan` of every decision of the episode.
@@ -744,8 +748,17 @@ class RecedingHorizonPolicy(Policy):
         null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
         retries: int = 20,
         max_frontier: int | None = 16,
+        max_segment: float | None = None,
     ) -> None:
         super().__init__()
+        if max_segment is not None and not (
+            isinstance(max_segment, (int, float))
+            and not isinstance(max_segment, bool)
+            and math.isfinite(max_segment)
+            and max_segment > 0
+        ):
+            raise ValueError(f"max_segment must be None or a time > 0 [s], got {max_segment!r}")
+        self.max_segment = None if max_segment is None else float(max_segment)
         self.it_max = _check_int("it_max", it_max, 1)
         self.seed = _check_int("seed", seed, 0)
         self.null_levels = tuple(float(v) for v in null_levels)
@@ -773,7 +786,7 @@ class RecedingHorizonPolicy(Policy):
             if self.planned_cost is None:
                 self.planned_cost = plan.cost  # what the first plan expected for the episode
             self._tail = list(plan.actions[1:])
-            return plan.actions[0]
+            return self._cut(plan, env)
         if self._tail:  # the last plan's next decision, if the env admits its mode now
             action = self._tail.pop(0)
             if not env.mode_refusal(decode_mode(int(action[0]), env.contacts))[0]:
@@ -785,6 +798,19 @@ class RecedingHorizonPolicy(Policy):
         # t_goal near the end) and re-plan from where it leads
         hold = env.mode if not env.mode_refusal(env.mode)[0] else _rolling_or_first(env)
         return native_action(env, hold, env.t + env.min_segment)
+
+    def _cut(self, plan, env) -> NativeAction:
+        """The plan's first action, its segment cut to ``max_segment`` (then the rest of the
+        plan no longer follows it)."""
+        action = plan.actions[0]
+        end = plan.starts[1] if len(plan.starts) > 1 else env.task.t_goal
+        if self.max_segment is None or env.continuing or end <= env.t + self.max_segment + 1e-9:
+            return action
+        self._tail = []
+        params = action[1]
+        level = float(params[1]) if len(params) > 1 else 0.0
+        mode = decode_mode(int(action[0]), env.contacts)
+        return native_action(env, mode, env.t + self.max_segment, level)
 
 
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).

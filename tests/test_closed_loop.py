@@ -410,7 +410,7 @@ def test_closed_loop_configs(tmp_path):
         full["sections"]["mismatch"]["task_seeds"]
     )
     assert small["sections"]["mismatch"]["policies"] == full["sections"]["mismatch"]["policies"]
-    assert small["base_units"]["mismatch"] == 10 * 29 * 3 and full["base_units"] is None
+    assert small["base_units"]["mismatch"] == 11 * 29 * 3 and full["base_units"] is None
     assert len(small["sections"]["mismatch"]["task_seeds"]) == 5
     bad = tmp_path / "bad.yaml"
     bad.write_text("sections: {a: {policies: [{kind: fixed}]}}\nfigure: {env: X}\n")
@@ -419,3 +419,24 @@ def test_closed_loop_configs(tmp_path):
     bad.write_text("sections: {a: {policies: [{kind: fixed}], frob: 1}}\n")
     with pytest.raises(ValueError, match=r"section 'a': unknown keys \['frob'\]"):
         load_closed_loop_config(bad)
+
+
+def test_receding_max_segment_cuts_every_segment_and_replans():
+    env = gym.make("WholeArmGraspDexterous-v0", physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 4})
+    policy = RecedingHorizonPolicy(it_max=1, seed=0, max_segment=0.25)
+    policy.reset(env)
+    spans = []
+    while True:
+        t0, continuing = env.t, env.continuing
+        obs, _, term, _, info = env.step(policy.act(obs, env))
+        if not continuing and not info["touch"]:
+            spans.append(env.t - t0)
+        if term:
+            break
+    assert info["is_success"], info["failure"]
+    assert len(policy.results) == env.decisions >= 8  # one plan per decision
+    assert max(spans[:-1]) <= 0.25 + 1e-6  # the final segment may stretch by < min_segment
+    assert spans[-1] < 0.25 + env.min_segment
+    with pytest.raises(ValueError, match="max_segment must be None or a time > 0"):
+        RecedingHorizonPolicy(max_segment=0.0)

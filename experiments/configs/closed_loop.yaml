@@ -36,6 +36,8 @@ sections:
       - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
       - {name: planner-10-fallback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      # the same, executing at most 0.25 s of each plan before re-planning (more feedback)
+      - {name: receding-10-fallback-0.25s, kind: receding, params: {it_max: 10, seed: 0, max_segment: 0.25}, env_kwargs: {feedback: fallback}}
       # the exhaustive search with the simulator in the loop (rehearsed in a nominal PyBullet
       # world: the planner never sees the draw), replayed open loop
       - {name: exhaustive-rehearsed, kind: exhaustive, params: {grid: 0.25, max_evaluations: 8000, rehearse: true}, env_kwargs: {feedback: open}}
@@ -56,6 +58,7 @@ sections:
       - {name: receding-10, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: closed}}
       - {name: fixed-4-fallback, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: fallback}}
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      - {name: receding-10-fallback-0.25s, kind: receding, params: {it_max: 10, seed: 0, max_segment: 0.25}, env_kwargs: {feedback: fallback}}
     reference: exhaustive
 
 # planned vs executed object trajectories, open loop against closed loop, same mismatch draw
