@@ -13,10 +13,10 @@
 # task without mismatch, every policy open and closed (the closed loop should reproduce today's
 # open-loop execution: success and cost within 2 %).
 #
-# The committed table (results/closed_loop/table.md, 880 episodes) is the full run in two parts on
-# the 2-core machine with --ray --workers 2: 530 episodes in 2138 s at ac737c9, then --resume for
-# the fallback and rehearsed rows, 350 episodes in 1762 s; closed_loop_small.yaml is a smaller
-# run of it.
+# The committed table (results/closed_loop/table.md, 968 episodes) is the full run in three parts
+# on the 2-core machine with --ray --workers 2: 530 episodes in 2138 s at ac737c9, then --resume
+# for the fallback and rehearsed rows (350 episodes, 1762 s) and the max_segment rows (88, 672 s);
+# closed_loop_small.yaml is a smaller run of it.
 
 sections:
   mismatch:
