@@ -54,6 +54,7 @@ Conventions shared by the planning policies:
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import inspect
 import math
@@ -668,11 +669,10 @@ class ExhaustivePolicy(_ReplayPolicy):
         self.result = None
 
     def reset(self, env) -> None:
-        if self.rehearse:
+        if self.rehearse or extended_decisions(env):
             from baselines.search import Rehearsal, decision_search
 
-            rehearsal = Rehearsal(env)
-            try:
+            with Rehearsal(env) if self.rehearse else contextlib.nullcontext() as rehearsal:
                 self.result = decision_search(
                     env,
                     self.grid,
@@ -680,16 +680,7 @@ class ExhaustivePolicy(_ReplayPolicy):
                     max_evaluations=self.max_evaluations,
                     verify=rehearsal,
                 )
-            finally:
-                rehearsal.close()
-            self.n_rehearsals = rehearsal.n_rehearsals
-            self._set_actions(self.result.actions)
-        elif extended_decisions(env):
-            from baselines.search import decision_search
-
-            self.result = decision_search(
-                env, self.grid, self.null_levels, max_evaluations=self.max_evaluations
-            )
+            self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
             self._set_actions(self.result.actions)
         else:
             self.result = exhaustive_search(

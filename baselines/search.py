@@ -88,6 +88,9 @@ class Rehearsal:
     task and grasp, the nominal plant. A plan passes when its actions, replayed from the
     episode's start, end the episode with ``info["is_success"]``.
 
+    A context manager: ``with Rehearsal(env) as verify: decision_search(env, verify=verify)``
+    closes the world at the end.
+
     Args:
         env: The native environment, reset (its task and grasp are rehearsed).
 
@@ -118,6 +121,12 @@ class Rehearsal:
     def close(self) -> None:
         """Close the PyBullet world."""
         self._world.close()
+
+    def __enter__(self) -> Rehearsal:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def redundant(mode: ContactMode) -> bool:

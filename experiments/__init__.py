@@ -37,3 +37,23 @@ from __future__ import annotations
 from pathlib import Path
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+
+
+def experiment_parser(module: str, doc: str, config: str | Path, out: str):
+    """The command line the config-driven studies share: ``--config``, ``--out``, ``--quick``
+    and ``--no-progress`` (a :class:`wag_gym.cli.ArgumentParser`; add the study's own).
+
+    Args:
+        module: The study's module name (``python -m experiments.<module>``).
+        doc: Its module docstring (the first line is the description).
+        config: The default config.
+        out: The default output directory.
+    """
+    from wag_gym.cli import ArgumentParser
+
+    parser = ArgumentParser(prog=f"python -m experiments.{module}", description=doc.splitlines()[0])
+    parser.add_argument("--config", default=str(config), help="settings (YAML)")
+    parser.add_argument("--out", default=out, help="output directory")
+    parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser

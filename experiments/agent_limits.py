@@ -31,6 +31,7 @@ Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
@@ -68,8 +69,7 @@ def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[di
     rows, demos = {}, []
     for seed in tasks:
         obs, _ = env.reset(options={"task_seed": seed})
-        rehearsal = Rehearsal(native) if rehearse else None
-        try:
+        with Rehearsal(native) if rehearse else contextlib.nullcontext() as rehearsal:
             plan = decision_search(
                 native,
                 null_levels=levels,
@@ -77,9 +77,6 @@ def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[di
                 fractions=fractions,
                 verify=rehearsal,
             )
-        finally:
-            if rehearsal is not None:
-                rehearsal.close()
         rows[seed] = {
             "found": plan.found,
             "cost": plan.cost if plan.found else None,

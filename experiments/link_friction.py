@@ -440,16 +440,13 @@ def run(cfg: dict, out: str | Path, command: str, progress: bool = True) -> dict
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from wag_gym.cli import ArgumentParser, report, writable_dir
+    from experiments import experiment_parser
+    from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
 
-    parser = ArgumentParser(
-        prog="python -m experiments.link_friction", description=__doc__.splitlines()[0]
+    parser = experiment_parser(
+        "link_friction", __doc__, LINK_FRICTION_CONFIG, "results/link_friction"
     )
-    parser.add_argument("--config", default=str(LINK_FRICTION_CONFIG), help="settings (YAML)")
-    parser.add_argument("--out", default="results/link_friction", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     try:
         args = parser.parse_args(argv)
         cfg = load_config(args.config, CONFIG_KEYS, args.quick)

@@ -706,17 +706,14 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
+    from experiments import experiment_parser
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import ArgumentParser, report, writable_dir
+    from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
 
-    parser = ArgumentParser(
-        prog="python -m experiments.mismatch_limits", description=__doc__.splitlines()[0]
+    parser = experiment_parser(
+        "mismatch_limits", __doc__, DEFAULT_CONFIG, "results/mismatch_limits"
     )
-    parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="settings (YAML)")
-    parser.add_argument("--out", default="results/mismatch_limits", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_backend_arguments(parser, store="OUT/units.jsonl")
     try:
         args = parser.parse_args(argv)

@@ -884,17 +884,12 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
+    from experiments import experiment_parser
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import ArgumentParser, report, writable_dir
+    from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
 
-    parser = ArgumentParser(
-        prog="python -m experiments.reachable_set", description=__doc__.splitlines()[0]
-    )
-    parser.add_argument("--config", default=str(REACHABLE_CONFIG), help="settings (YAML)")
-    parser.add_argument("--out", default="results/reachable_set", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser = experiment_parser("reachable_set", __doc__, REACHABLE_CONFIG, "results/reachable_set")
     parser.add_argument(
         "--seeds", default=None, metavar="A:B", help="only seeds A..B-1 of the config (a shard)"
     )

@@ -515,10 +515,10 @@ class WholeArmGraspEnv(gym.Env):
         mode = decode_mode(index, self.contacts)
         t_next = self._next_time(frac)
         info = self._info(mode=str(mode), switch_time=t_next, null_motion=null_motion)
-        before = dict(info)
+        before = dict(info) if self._can_fall_back() else None  # _plan_segment writes info
         plan, failure, code = self._plan_segment(mode, t_next, null_motion, info)
-        if failure and self._can_fall_back():  # the segment from the model's planned state
-            retry = dict(before)
+        if failure and before is not None:  # the segment from the model's planned state
+            retry = before
             measured = self._start_from_plan()
             plan_b, failure_b, code_b = self._plan_segment(mode, t_next, null_motion, retry)
             if failure_b:  # refused from both: the measured start's refusal is the answer
