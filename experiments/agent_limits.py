@@ -41,7 +41,7 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["run", "main"]
+__all__ = ["encoding_bound", "run", "main"]
 
 DEFAULT_CONFIG = CONFIG_DIR / "agent_limits.yaml"
 CONFIG_KEYS = (
@@ -57,44 +57,74 @@ CONFIG_KEYS = (
 SPLITS = ("train", "held_out")
 
 
-def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[dict, list]:
-    """The bound per task and the demonstrations ``(obs, action, mask, task seed)``; with
-    ``rehearse``, the bound of plans PyBullet also executes (no demonstrations)."""
+def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = False):
+    """The encoding's bound on one task and its plan as demonstrations.
+
+    Resets ``env`` (an encoded discrete id, model physics) with ``options``, searches the
+    actions of its encoding (:func:`baselines.search.decision_search` over its time bins, longest
+    segment first, and its null levels) and, unless ``rehearse``, replays the plan through the
+    encoding, recording what the agent would have seen.
+
+    Args:
+        env: The encoded environment (``bins``, ``null_levels``, ``action_masks``).
+        options: The reset options naming the task (``{"task_seed": n}``, or ``{"task": ...,
+            "grasp": ...}``).
+        max_evaluations: The search's budget.
+        rehearse: Keep only plans PyBullet also executes (:class:`baselines.search.Rehearsal`);
+            no demonstrations.
+
+    Returns:
+        ``(row, demos)``: the search's figures (``found``, ``cost``, ``modes``,
+        ``n_evaluations``, ``n_rehearsals``, ``wall_time``) and the list of ``(observation,
+        action, mask)`` of the plan's decisions (empty without a plan).
+
+    Raises:
+        RuntimeError: if the plan does not replay through the encoding to the goal.
+    """
     from baselines.search import Rehearsal, decision_search
     from wag_gym.envs.encodings import encode_discrete
 
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
     fractions = [j / (bins - 1) for j in range(bins - 1, -1, -1)]  # longest segment first
     native = env.unwrapped
+    obs, _ = env.reset(options=options)
+    with Rehearsal(native) if rehearse else contextlib.nullcontext() as rehearsal:
+        plan = decision_search(
+            native,
+            null_levels=levels,
+            max_evaluations=max_evaluations,
+            fractions=fractions,
+            verify=rehearsal,
+        )
+    row = {
+        "found": plan.found,
+        "cost": plan.cost if plan.found else None,
+        "modes": " ".join(plan.modes),
+        "n_evaluations": plan.n_evaluations,
+        "n_rehearsals": rehearsal.n_rehearsals if rehearse else 0,
+        "wall_time": plan.wall_time,
+    }
+    demos: list = []
+    if not plan.found or rehearse:
+        return row, demos
+    for action in plan.actions:  # replay through the encoding, recording what it saw
+        mode, params = action
+        level = float(params[1]) if len(params) > 1 else 0.0
+        a = encode_discrete(mode, float(params[0]), bins, level, levels)
+        demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy()))
+        obs, _, _, _, info = env.step(a)
+    if not info["is_success"]:
+        raise RuntimeError(f"{options}: the bound's plan does not replay ({info['failure']})")
+    return row, demos
+
+
+def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[dict, list]:
+    """:func:`encoding_bound` per tier task: the rows by task and the demonstrations
+    ``(obs, action, mask, task seed)``."""
     rows, demos = {}, []
     for seed in tasks:
-        obs, _ = env.reset(options={"task_seed": seed})
-        with Rehearsal(native) if rehearse else contextlib.nullcontext() as rehearsal:
-            plan = decision_search(
-                native,
-                null_levels=levels,
-                max_evaluations=cfg["max_evaluations"],
-                fractions=fractions,
-                verify=rehearsal,
-            )
-        rows[seed] = {
-            "found": plan.found,
-            "cost": plan.cost if plan.found else None,
-            "modes": " ".join(plan.modes),
-            "n_evaluations": plan.n_evaluations,
-            "n_rehearsals": rehearsal.n_rehearsals if rehearse else 0,
-            "wall_time": plan.wall_time,
-        }
-        if not plan.found or rehearse:
-            continue
-        for action in plan.actions:  # replay through the encoding, recording what it saw
-            mode, params = action
-            level = float(params[1]) if len(params) > 1 else 0.0
-            a = encode_discrete(mode, float(params[0]), bins, level, levels)
-            demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy(), seed))
-            obs, _, _, _, info = env.step(a)
-        if not info["is_success"]:
-            raise RuntimeError(f"task {seed}: the bound's plan does not replay ({info['failure']})")
+        rows[seed], d = encoding_bound(env, {"task_seed": seed}, cfg["max_evaluations"], rehearse)
+        demos += [(*x, seed) for x in d]
     return rows, demos
 
 

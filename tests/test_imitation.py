@@ -77,3 +77,44 @@ def test_agent_limits_quick_run(tmp_path):
     table = (tmp_path / "table.md").read_text()
     assert "bound: exhaustive over the encoding's actions" in table
     assert "against the number of train tasks they were taught" in table
+
+
+def test_clone_agent_quick_run(tmp_path):
+    """The demonstrations replay through the encoding, the clones are loadable runs, and the
+    taught draws stay outside the held-out tier's pool."""
+    from experiments import clone_agent
+    from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.evaluation.sb3 import load_agent
+
+    out, runs = tmp_path / "out", tmp_path / "runs"
+    assert clone_agent.main(["--quick", "--out", str(out), "--runs", str(runs),
+                             "--no-progress"]) == 0  # fmt: skip
+    s = json.loads((out / "summary.json").read_text())
+    assert s["tasks"] == {"tier_train": 1, "tier_train_solved": 1, "wide": 2, "wide_solved": 1}
+    assert set(s["rows"]) == {"fixed-4", "shipped agent (before)", "clone seed 0"}
+    assert [c["wide_draws"] for c in s["scaling"]] == [1, 2]
+    # a wide draw's demonstrations are what the env shows along the plan, under its masks
+    unit = clone_agent.demonstration_unit(
+        {"env_id": "WholeArmGraspDexterousDiscrete-v0", "max_evaluations": 60, "source": "wide",
+         "seed": 1000}
+    )  # fmt: skip
+    assert unit["found"] and unit["demos"]
+    env = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="model")
+    draw = seeded_wide_task(1000)
+    obs, _ = env.reset(options={"task": draw.task, "grasp": draw.grasp})
+    for d in unit["demos"]:
+        assert np.array_equal(np.float32(d["obs"]), obs)
+        assert d["mask"][d["action"]] == "1"
+        assert np.array_equal(np.array([c == "1" for c in d["mask"]]),
+                              env.get_wrapper_attr("action_masks")())  # fmt: skip
+        obs, _, _, _, info = env.step(d["action"])
+    assert info["is_success"]
+    # the clone is a run directory the harness loads; it acts as the model it saved
+    policy = load_agent(runs / "seed_0")
+    assert policy.bins == 5 and policy.null_levels == (-1.0, 0.0, 1.0)
+    # a taught draw inside the study's seeds (where the held-out tier comes from) is refused
+    bad = tmp_path / "bad.yaml"
+    text = (clone_agent.DEFAULT_CONFIG).read_text().replace("wide_seeds: [1000, 1800]",
+                                                            "wide_seeds: [150, 300]")  # fmt: skip
+    bad.write_text(text)
+    assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2

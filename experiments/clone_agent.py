@@ -1,0 +1,345 @@
+"""The dexterous tier's agent by imitation of the encoding's bound plans on many tasks.
+
+    python -m experiments.clone_agent [--config experiments/configs/clone_agent.yaml]
+        [--out results/dexterous_clone] [--runs runs/clone_agent] [--ship] [--quick]
+        [--resume] [--ray [--workers N]]
+
+:mod:`experiments.agent_limits` separates the causes of the agents' gap on the tier: the
+encoding's bound solves 27 of the 28 held-out tasks, but a clone of the bound's plans on the 30
+train tasks solves only 13-16 of them. What a policy of this encoding lacks is *tasks to learn
+from*, not actions. This script teaches it more:
+
+1. **Demonstrations.** On the tier's train split and on the wide family's draws ``wide_seeds``
+   (each from its derived initial grasp), :func:`experiments.agent_limits.encoding_bound`: the
+   cheapest plan over the agent's own actions, in model physics, replayed through the encoding
+   to record ``(observation, action, mask)`` per decision. The draws' seeds must lie outside
+   ``0 .. 199``, the reachable-set study's draws from which the tier (its held-out split
+   included) was chosen, so no held-out task is taught. One sweep unit per task
+   (:mod:`experiments.sweep`: in process or Ray, stored in ``OUT/units.jsonl`` to resume).
+2. **Clones.** Per ``bc_seeds`` seed, a fresh MaskablePPO of the agent's config
+   (``agents/configs/maskable_ppo.yaml`` for ``env_id``, the network ``net_arch``) fitted to
+   every demonstration by :func:`agents.imitation.behaviour_clone`, and saved as a run
+   directory ``RUNS/seed_{k}`` in :mod:`agents.train`'s layout (``--ship`` ships ``ship_seed``'s
+   to ``agents/pretrained/{env_id}``, as ``python -m agents.ship`` would). The shipped seed is
+   fixed in the config, not picked on the held-out split.
+3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the previously shipped
+   agent on the tier's train and held-out splits, through the harness in model physics, and
+   the held-out success against the number of wide draws taught (``scaling``: clones of the
+   train split and the first ``n`` draws). PyBullet figures are the benchmark's
+   (``experiments/configs/dexterous.yaml``).
+
+Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from experiments import CONFIG_DIR
+
+__all__ = ["demonstration_unit", "run", "main"]
+
+DEFAULT_CONFIG = CONFIG_DIR / "clone_agent.yaml"
+CONFIG_KEYS = (
+    "env_id",
+    "max_evaluations",
+    "wide_seeds",
+    "tier_tasks",
+    "eval_tasks",
+    "bc_seeds",
+    "bc_epochs",
+    "bc_learning_rate",
+    "net_arch",
+    "scaling",
+    "ship_seed",
+)
+#: The reachable-set study's draws (``experiments/configs/reachable_set.yaml``): the tier's pool.
+STUDY_SEEDS = range(0, 200)
+
+
+@functools.lru_cache(maxsize=2)
+def _env(env_id: str):
+    import gymnasium as gym
+
+    import wag_gym  # noqa: F401 (registers the ids)
+
+    return gym.make(env_id, physics="model")
+
+
+def demonstration_unit(spec: dict) -> dict:
+    """One task's bound and demonstrations (a sweep unit; JSON in and out).
+
+    Args:
+        spec: ``env_id``, ``max_evaluations``, ``source`` (``"tier"``: task ``seed`` of the tier;
+            ``"wide"``: draw ``seed`` of the wide family from its derived grasp) and ``seed``.
+
+    Returns:
+        The row of :func:`experiments.agent_limits.encoding_bound` with ``demos``: per decision
+        the observation (a list), the action and the mask (a string of 0/1).
+    """
+    from experiments.agent_limits import encoding_bound
+    from wag_gym.envs.task_family import seeded_wide_task
+
+    if spec["source"] == "tier":
+        options = {"task_seed": spec["seed"]}
+    else:
+        draw = seeded_wide_task(spec["seed"])
+        options = {"task": draw.task, "grasp": draw.grasp}
+    row, demos = encoding_bound(_env(spec["env_id"]), options, spec["max_evaluations"])
+    row["demos"] = [
+        {"obs": [float(v) for v in o], "action": int(a), "mask": "".join("1" if b else "0" for b in m)}
+        for o, a, m in demos
+    ]
+    return row
+
+
+def _check_config(cfg: dict) -> dict:
+    from wag_gym.evaluation.config import UsageError
+
+    missing = [k for k in CONFIG_KEYS if k not in cfg]
+    if missing:
+        raise UsageError(f"config {cfg['path']!r} lacks {', '.join(missing)}")
+    lo, hi = cfg["wide_seeds"]
+    if not (isinstance(lo, int) and isinstance(hi, int) and 0 <= lo < hi):
+        raise UsageError(f"wide_seeds must be [start, stop) integers, got {cfg['wide_seeds']!r}")
+    if lo < STUDY_SEEDS.stop and hi > STUDY_SEEDS.start:
+        raise UsageError(
+            f"wide_seeds {cfg['wide_seeds']} overlap the reachable-set study's draws "
+            f"{STUDY_SEEDS.start}..{STUDY_SEEDS.stop - 1}, from which the held-out tier was chosen"
+        )
+    if cfg["ship_seed"] not in cfg["bc_seeds"]:
+        raise UsageError(f"ship_seed {cfg['ship_seed']} is not one of bc_seeds {cfg['bc_seeds']}")
+    return cfg
+
+
+def _arrays(rows: list[dict]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    demos = [d for r in rows for d in r["demos"]]
+    obs = np.array([d["obs"] for d in demos], dtype=np.float32)
+    act = np.array([d["action"] for d in demos], dtype=np.int64)
+    msk = np.array([[c == "1" for c in d["mask"]] for d in demos], dtype=bool)
+    return obs, act, msk
+
+
+def _clone(cfg: dict, rows: list[dict], seed: int, epochs: int):
+    """A fresh MaskablePPO of the agent's config fitted to ``rows``' demonstrations."""
+    from sb3_contrib import MaskablePPO
+
+    from agents.imitation import behaviour_clone
+
+    model = MaskablePPO(
+        "MlpPolicy",
+        _env(cfg["env_id"]),
+        seed=seed,
+        policy_kwargs={"net_arch": list(cfg["net_arch"])},
+        device="cpu",
+    )
+    losses = behaviour_clone(model, *_arrays(rows), epochs=epochs,
+                             learning_rate=cfg["bc_learning_rate"])  # fmt: skip
+    return model, losses
+
+
+def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bool = False,
+        progress: bool = True, ship: bool = False) -> dict:  # fmt: skip
+    """Run the three steps with a checked config and write the outputs (module docstring).
+
+    Raises:
+        RuntimeError: if a task's unit raised (the others are in ``units.jsonl``).
+    """
+    import torch
+
+    from agents import PRETRAINED_DIR
+    from agents.config import resolve_config
+    from agents.ship import ship_run
+    from baselines.policies import make_policy
+    from experiments.agent_limits import SPLITS, _evaluate
+    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
+    from wag_gym.envs.task_family import dexterous_split
+    from wag_gym.evaluation.config import display_path
+    from wag_gym.evaluation.sb3 import SB3Policy, load_agent, save_run
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    backend = backend or Backend()
+    store = UnitStore(out / "units.jsonl").start(resume)
+    base = {"env_id": cfg["env_id"], "max_evaluations": cfg["max_evaluations"]}
+    tier = list(dexterous_split("train"))[: cfg["tier_tasks"]]
+    wide = list(range(*cfg["wide_seeds"]))
+    units = [Unit(f"tier|{s}", demonstration_unit, ({**base, "source": "tier", "seed": s},))
+             for s in tier]  # fmt: skip
+    units += [Unit(f"wide|{s}", demonstration_unit, ({**base, "source": "wide", "seed": s},))
+              for s in wide]  # fmt: skip
+    outcomes = run_units(units, backend, store, desc="demonstrations", progress=progress)
+    report = SweepReport.of(outcomes, backend)
+    if report.failed:
+        raise RuntimeError(f"{report.failed} units raised: {report.errors}")
+    rows = [o.result for o in outcomes]
+    tier_rows, wide_rows = rows[: len(tier)], rows[len(tier) :]
+    demo_time = time.perf_counter() - start
+
+    t0 = time.perf_counter()
+    tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in SPLITS}
+    levels = _env(cfg["env_id"]).get_wrapper_attr("null_levels")
+    table = {"fixed-4": {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS}}
+    previous = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
+    table["shipped agent (before)"] = {s: _evaluate(previous, tasks[s]) for s in SPLITS}
+    resolved = resolve_config("maskable_ppo", cfg["env_id"])
+    clones = {}
+    for seed in cfg["bc_seeds"]:
+        model, losses = _clone(cfg, rows, seed, cfg["bc_epochs"])
+        name = f"clone seed {seed}"
+        table[name] = {s: _evaluate(SB3Policy(model, name=name, null_levels=levels), tasks[s])
+                       for s in SPLITS}  # fmt: skip
+        run_dir = runs / f"seed_{seed}"
+        run_config = {
+            "algo": "maskable_ppo",
+            "env_id": cfg["env_id"],
+            "seed": seed,
+            **resolved,
+            "policy_kwargs": {**resolved.get("policy_kwargs", {}), "net_arch": cfg["net_arch"]},
+            "timesteps": 0,
+            "imitation": {"command": command, "config": display_path(cfg["path"]),
+                          "tier_tasks": len(tier), "wide_seeds": cfg["wide_seeds"],
+                          "decisions": int(sum(len(r["demos"]) for r in rows)),
+                          "epochs": cfg["bc_epochs"], "learning_rate": cfg["bc_learning_rate"],
+                          "loss_first": losses[0], "loss_last": losses[-1]},
+        }  # fmt: skip
+        save_run(run_dir, model, run_config)
+        clones[seed] = {"run": str(run_dir), "loss_first": losses[0], "loss_last": losses[-1]}
+    scaling = []
+    for n in cfg.get("scaling") or []:
+        taught = tier_rows + wide_rows[:n]
+        held = []
+        for seed in cfg["bc_seeds"]:
+            model, _ = _clone(cfg, taught, seed, cfg["bc_epochs"])
+            policy = SB3Policy(model, name=f"clone {n}", null_levels=levels)
+            held.append(_evaluate(policy, tasks["held_out"])["success"])
+        scaling.append({"wide_draws": n, "held_out_success": held})
+    scaling.append({"wide_draws": len(wide),
+                    "held_out_success": [table[f"clone seed {s}"]["held_out"]["success"]
+                                         for s in cfg["bc_seeds"]]})  # fmt: skip
+    shipped = str(ship_run(runs / f"seed_{cfg['ship_seed']}")) if ship else None
+    summary = {
+        "command": command,
+        "config": display_path(cfg["path"]),
+        "config_sha256": file_sha256(cfg["path"]),
+        "settings": {k: cfg.get(k) for k in CONFIG_KEYS},
+        "machine": machine_info(),
+        "finished": utc_now(),
+        "backend": report.backend,
+        "resumed": report.resumed,
+        "unit_wall_time": report.unit_wall_time,
+        "demonstration_wall_time": demo_time,
+        "clone_wall_time": time.perf_counter() - t0,
+        "wall_time": time.perf_counter() - start,
+        "tasks": {"tier_train": len(tier), "tier_train_solved": sum(r["found"] for r in tier_rows),
+                  "wide": len(wide), "wide_solved": sum(r["found"] for r in wide_rows)},
+        "decisions": int(sum(len(r["demos"]) for r in rows)),
+        "rows": table,
+        "clones": clones,
+        "scaling": scaling,
+        "shipped": shipped,
+        "bound_per_task": {u.key: {k: v for k, v in r.items() if k != "demos"}
+                           for u, r in zip(units, rows)},
+    }  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+    (out / "table.md").write_text(_table(summary, tasks))
+    return summary
+
+
+def _cell(entry: dict) -> str:
+    return f"{entry['success']}/{entry['n']}"
+
+
+def _table(s: dict, tasks: dict) -> str:
+    m, t = s["machine"], s["tasks"]
+    lines = [
+        "# The dexterous tier's agent by imitation",
+        "",
+        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
+        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
+        f"{s['wall_time']:.0f} s (demonstrations {s['demonstration_wall_time']:.0f} s, "
+        f"{s['resumed']} of them resumed; {s['unit_wall_time']:.0f} s of unit time; clones and "
+        f"evaluation {s['clone_wall_time']:.0f} s). Config `{s['config']}` (SHA-256 "
+        f"{s['config_sha256'][:12]}): "
+        + ", ".join(f"{k}={v}" for k, v in s["settings"].items())
+        + ".",
+        "",
+        f"Demonstrations: the encoding's bound plans (model physics) of {t['tier_train_solved']} "
+        f"of the tier's {t['tier_train']} train tasks and of {t['wide_solved']} of the "
+        f"{t['wide']} wide-family draws (the others have no plan within the budget): "
+        f"{s['decisions']} decisions. Evaluation in model physics on the tier's train split "
+        f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
+        "",
+        "| policy | train success | held-out success | held-out sequences | held-out successes "
+        "with sliding or whole-arm modes |",
+        "|---|---|---|---|---|",
+    ]
+    for name, r in s["rows"].items():
+        label = "fixed-4 (zero decisions: all-rolling, four equal segments)" if name == "fixed-4" \
+            else name  # fmt: skip
+        h = r["held_out"]
+        lines.append(
+            f"| {label} | {_cell(r['train'])} | {_cell(h)} | {h['sequences']} | "
+            f"{h['sliding_or_whole_arm']} |"
+        )
+    lines += [
+        "",
+        "Behaviour cloning (negative log-likelihood, first -> last step): "
+        + ", ".join(f"seed {k} {v['loss_first']:.2f} -> {v['loss_last']:.3f}"
+                    for k, v in s["clones"].items())  # fmt: skip
+        + ".",
+        "",
+        "Held-out success against the wide draws taught (besides the tier's train split; per "
+        "clone seed): "
+        + "; ".join(f"{c['wide_draws']} draws: {', '.join(map(str, c['held_out_success']))}"
+                    for c in s["scaling"])  # fmt: skip
+        + f" (of {len(tasks['held_out'])}).",
+        "",
+    ]
+    if s["shipped"]:
+        lines += [f"Shipped: clone seed {s['settings']['ship_seed']} to `{s['shipped']}`.", ""]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring); returns the exit status."""
+    from experiments import experiment_parser
+    from experiments.sweep import add_backend_arguments, backend_from_args
+    from wag_gym.cli import report, writable_dir
+    from wag_gym.evaluation.config import load_config
+
+    parser = experiment_parser("clone_agent", __doc__, DEFAULT_CONFIG, "results/dexterous_clone")
+    parser.add_argument("--runs", default="runs/clone_agent", help="the clones' run directories")
+    parser.add_argument("--ship", action="store_true",
+                        help="ship ship_seed's clone to agents/pretrained/{env_id}")  # fmt: skip
+    add_backend_arguments(parser, store="OUT/units.jsonl")
+    try:
+        args = parser.parse_args(argv)
+        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+        out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
+        command = "python -m experiments.clone_agent" + (" --quick" if args.quick else "")
+        if args.config != str(DEFAULT_CONFIG):
+            command += f" --config {cfg['path']}"
+        s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
+                not args.no_progress, args.ship)  # fmt: skip
+    except (ValueError, OSError) as exc:
+        return report(exc)
+    except RuntimeError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    best = max(r["held_out"]["success"] for k, r in s["rows"].items() if k.startswith("clone"))
+    print(f"wrote {out}/table.md: clones solve up to {best}/{s['rows']['fixed-4']['held_out']['n']} held-out tasks "
+          f"({s['wall_time']:.0f} s)")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
