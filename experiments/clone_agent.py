@@ -158,6 +158,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from agents.ship import ship_run
     from baselines.policies import make_policy
     from experiments.agent_limits import SPLITS, _evaluate
+    from experiments.clone_agent import demonstration_unit  # by reference, also from __main__
     from experiments.provenance import file_sha256, machine_info, utc_now
     from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
     from wag_gym.envs.task_family import dexterous_split
@@ -178,7 +179,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     outcomes = run_units(units, backend, store, desc="demonstrations", progress=progress)
     report = SweepReport.of(outcomes, backend)
     if report.failed:
-        raise RuntimeError(f"{report.failed} units raised: {report.errors}")
+        raise RuntimeError(report.failure_message())
     rows = [o.result for o in outcomes]
     tier_rows, wide_rows = rows[: len(tier)], rows[len(tier) :]
     demo_time = time.perf_counter() - start

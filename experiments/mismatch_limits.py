@@ -652,7 +652,7 @@ def run(
     outcomes = run_units(units, backend, store, desc="mismatch limits", progress=progress)
     report = SweepReport.of(outcomes, backend)
     if report.failed:
-        raise RuntimeError(f"{report.failed} units raised: {report.errors}")
+        raise RuntimeError(report.failure_message())
     records = [o.result for o in outcomes[: len(specs)]]
     executions = [
         {**o.result, "plant": s["plant_name"], "execution": s["execution"]}

@@ -346,6 +346,12 @@ class SweepReport:
             errors={o.key: o.error.splitlines()[0] if o.error else "" for o in bad},
         )
 
+    def failure_message(self, shown: int = 3) -> str:
+        """One line naming how many units raised and the first ``shown`` of them."""
+        first = "; ".join(f"{k}: {e}" for k, e in list(self.errors.items())[:shown])
+        more = f" (and {self.failed - shown} more)" if self.failed > shown else ""
+        return f"{self.failed} of {self.units} units raised: {first}{more}"
+
 
 def add_backend_arguments(parser: argparse.ArgumentParser, store: str | None = None) -> None:
     """Add ``--ray``, ``--ray-address`` and ``--workers`` to a command line, and ``--resume``
