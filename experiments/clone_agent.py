@@ -28,7 +28,8 @@ from*, not actions. This script teaches it more:
    train split and the first ``n`` draws). PyBullet figures are the benchmark's
    (``experiments/configs/dexterous.yaml``).
 
-Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
+Outputs in ``--out``: ``table.md``, ``summary.json`` (machine, commit, config, wall times) and
+``scaling.png`` (held-out success against the draws taught; ``pip install "wag_gym[figures]"``).
 """
 
 from __future__ import annotations
@@ -252,7 +253,36 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
     (out / "table.md").write_text(_table(summary, tasks))
+    _plot(summary, len(tasks["held_out"]), out / "scaling.png")
     return summary
+
+
+def _plot(s: dict, n_held_out: int, path: Path) -> None:
+    """Held-out success of the clones against the wide draws taught, with the zero-decision
+    plan and the previously shipped agent as reference lines."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    for c in s["scaling"]:
+        rates = [100 * v / n_held_out for v in c["held_out_success"]]
+        ax.scatter([c["wide_draws"]] * len(rates), rates, c="tab:blue", s=16, alpha=0.6)
+    xs = [c["wide_draws"] for c in s["scaling"]]
+    ax.plot(xs, [100 * np.mean(c["held_out_success"]) / n_held_out for c in s["scaling"]],
+            c="tab:blue", marker="o", label="clones (mean over seeds)")  # fmt: skip
+    for name, colour in (("fixed-4", "tab:gray"), ("shipped agent (before)", "tab:red")):
+        rate = 100 * s["rows"][name]["held_out"]["success"] / n_held_out
+        ax.axhline(rate, ls="--", c=colour, label=f"{name} {rate:.0f} %")
+    ax.set_xlabel("wide-family draws taught (besides the tier's train split)")
+    ax.set_ylabel(f"held-out tier success [%] (of {n_held_out}, model)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def _cell(entry: dict) -> str:

@@ -92,7 +92,7 @@ def test_clone_agent_quick_run(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["tasks"] == {"tier_train": 1, "tier_train_solved": 1, "wide": 2, "wide_solved": 1}
     assert set(s["rows"]) == {"fixed-4", "shipped agent (before)", "clone seed 0"}
-    assert [c["wide_draws"] for c in s["scaling"]] == [1, 2]
+    assert [c["wide_draws"] for c in s["scaling"]] == [0, 1, 2] and (out / "scaling.png").is_file()
     # a wide draw's demonstrations are what the env shows along the plan, under its masks
     unit = clone_agent.demonstration_unit(
         {"env_id": "WholeArmGraspDexterousDiscrete-v0", "max_evaluations": 60, "source": "wide",

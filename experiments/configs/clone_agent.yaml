@@ -17,9 +17,9 @@ bc_seeds: [0, 1, 2]
 bc_epochs: 2000
 bc_learning_rate: 1.0e-3
 net_arch: [128, 128]
-scaling: [100, 200, 400]
+scaling: [0, 100, 200, 400]
 ship_seed: 0
 
 # --quick: a tiny run for the tests
 quick: {max_evaluations: 60, wide_seeds: [1000, 1002], tier_tasks: 1, eval_tasks: 1,
-        bc_seeds: [0], bc_epochs: 20, scaling: [1]}
+        bc_seeds: [0], bc_epochs: 20, scaling: [0, 1]}
