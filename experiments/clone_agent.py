@@ -94,10 +94,13 @@ def demonstration_unit(spec: dict) -> dict:
         options = {"task": draw.task, "grasp": draw.grasp}
     row, demos = encoding_bound(_env(spec["env_id"]), options, spec["max_evaluations"])
     row["demos"] = [
-        {"obs": [float(v) for v in o], "action": int(a), "mask": "".join("1" if b else "0" for b in m)}
-        for o, a, m in demos
+        {"obs": [float(v) for v in o], "action": int(a), "mask": _bits(m)} for o, a, m in demos
     ]
     return row
+
+
+def _bits(mask) -> str:
+    return "".join("1" if b else "0" for b in mask)
 
 
 def _check_config(cfg: dict) -> dict:
@@ -188,7 +191,8 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     t0 = time.perf_counter()
     tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in SPLITS}
     levels = _env(cfg["env_id"]).get_wrapper_attr("null_levels")
-    table = {"fixed-4": {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS}}
+    fixed4 = make_policy("fixed", n_segments=4)
+    table = {"fixed-4": {s: _evaluate(fixed4, tasks[s]) for s in SPLITS}}
     previous = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
     table["shipped agent (before)"] = {s: _evaluate(previous, tasks[s]) for s in SPLITS}
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
@@ -324,14 +328,18 @@ def _table(s: dict, tasks: dict) -> str:
     lines += [
         "",
         "Behaviour cloning (negative log-likelihood, first -> last step): "
-        + ", ".join(f"seed {k} {v['loss_first']:.2f} -> {v['loss_last']:.3f}"
-                    for k, v in s["clones"].items())  # fmt: skip
+        + ", ".join(
+            f"seed {k} {v['loss_first']:.2f} -> {v['loss_last']:.3f}"
+            for k, v in s["clones"].items()
+        )  # fmt: skip
         + ".",
         "",
         "Held-out success against the wide draws taught (besides the tier's train split; per "
         "clone seed): "
-        + "; ".join(f"{c['wide_draws']} draws: {', '.join(map(str, c['held_out_success']))}"
-                    for c in s["scaling"])  # fmt: skip
+        + "; ".join(
+            f"{c['wide_draws']} draws: {', '.join(map(str, c['held_out_success']))}"
+            for c in s["scaling"]
+        )  # fmt: skip
         + f" (of {len(tasks['held_out'])}).",
         "",
     ]
@@ -367,7 +375,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     best = max(r["held_out"]["success"] for k, r in s["rows"].items() if k.startswith("clone"))
-    print(f"wrote {out}/table.md: clones solve up to {best}/{s['rows']['fixed-4']['held_out']['n']} held-out tasks "
+    n = s["rows"]["fixed-4"]["held_out"]["n"]
+    print(f"wrote {out}/table.md: clones solve up to {best}/{n} held-out tasks "
           f"({s['wall_time']:.0f} s)")  # fmt: skip
     return 0
 
