@@ -12,6 +12,8 @@
   (``wag_gym/envs/data/dexterous_tier.json``, ``results/dexterous_tier``);
 * :mod:`experiments.agent_limits` - what limits the agents on the tier: the encoding's bound,
   the fit, imitation (``results/agent_limits``);
+* :mod:`experiments.clone_agent` - the tier's agent by behaviour cloning of the encoding's
+  bound plans on the train split and many wide-family draws (``results/dexterous_clone``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.mismatch_limits` - what limits the closed loop under mismatch: what each

@@ -22,7 +22,7 @@ from*, not actions. This script teaches it more:
    directory ``RUNS/seed_{k}`` in :mod:`agents.train`'s layout (``--ship`` ships ``ship_seed``'s
    to ``agents/pretrained/{env_id}``, as ``python -m agents.ship`` would). The shipped seed is
    fixed in the config, not picked on the held-out split.
-3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the previously shipped
+3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the shipped
    agent on the tier's train and held-out splits, through the harness in model physics, and
    the held-out success against the number of wide draws taught (``scaling``: clones of the
    train split and the first ``n`` draws). PyBullet figures are the benchmark's
@@ -194,7 +194,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     fixed4 = make_policy("fixed", n_segments=4)
     table = {"fixed-4": {s: _evaluate(fixed4, tasks[s]) for s in SPLITS}}
     previous = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
-    table["shipped agent (before)"] = {s: _evaluate(previous, tasks[s]) for s in SPLITS}
+    table["shipped agent"] = {s: _evaluate(previous, tasks[s]) for s in SPLITS}
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
     for seed in cfg["bc_seeds"]:
@@ -230,7 +230,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     scaling.append({"wide_draws": len(wide),
                     "held_out_success": [table[f"clone seed {s}"]["held_out"]["success"]
                                          for s in cfg["bc_seeds"]]})  # fmt: skip
-    shipped = str(ship_run(runs / f"seed_{cfg['ship_seed']}")) if ship else None
+    shipped = display_path(ship_run(runs / f"seed_{cfg['ship_seed']}")) if ship else None
     summary = {
         "command": command,
         "config": display_path(cfg["path"]),
@@ -263,7 +263,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
 def _plot(s: dict, n_held_out: int, path: Path) -> None:
     """Held-out success of the clones against the wide draws taught, with the zero-decision
-    plan and the previously shipped agent as reference lines."""
+    plan and the shipped agent as reference lines."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -276,7 +276,7 @@ def _plot(s: dict, n_held_out: int, path: Path) -> None:
     xs = [c["wide_draws"] for c in s["scaling"]]
     ax.plot(xs, [100 * np.mean(c["held_out_success"]) / n_held_out for c in s["scaling"]],
             c="tab:blue", marker="o", label="clones (mean over seeds)")  # fmt: skip
-    for name, colour in (("fixed-4", "tab:gray"), ("shipped agent (before)", "tab:red")):
+    for name, colour in (("fixed-4", "tab:gray"), ("shipped agent", "tab:red")):
         rate = 100 * s["rows"][name]["held_out"]["success"] / n_held_out
         ax.axhline(rate, ls="--", c=colour, label=f"{name} {rate:.0f} %")
     ax.set_xlabel("wide-family draws taught (besides the tier's train split)")

@@ -7,6 +7,7 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from sb3_contrib import MaskablePPO
 
 import wag_gym  # noqa: F401 (registers the ids)
@@ -91,7 +92,7 @@ def test_clone_agent_quick_run(tmp_path):
                              "--no-progress"]) == 0  # fmt: skip
     s = json.loads((out / "summary.json").read_text())
     assert s["tasks"] == {"tier_train": 1, "tier_train_solved": 1, "wide": 2, "wide_solved": 1}
-    assert set(s["rows"]) == {"fixed-4", "shipped agent (before)", "clone seed 0"}
+    assert set(s["rows"]) == {"fixed-4", "shipped agent", "clone seed 0"}
     assert [c["wide_draws"] for c in s["scaling"]] == [0, 1, 2] and (out / "scaling.png").is_file()
     # a wide draw's demonstrations are what the env shows along the plan, under its masks
     unit = clone_agent.demonstration_unit(
@@ -109,9 +110,12 @@ def test_clone_agent_quick_run(tmp_path):
                               env.get_wrapper_attr("action_masks")())  # fmt: skip
         obs, _, _, _, info = env.step(d["action"])
     assert info["is_success"]
-    # the clone is a run directory the harness loads; it acts as the model it saved
+    # the clone is a run directory the harness loads, and a function of its seed and data
     policy = load_agent(runs / "seed_0")
     assert policy.bins == 5 and policy.null_levels == (-1.0, 0.0, 1.0)
+    cfg = {"env_id": "WholeArmGraspDexterousDiscrete-v0", "net_arch": [8], "bc_learning_rate": 1e-3}
+    again = [clone_agent._clone(cfg, [unit], 0, 5)[0].policy.state_dict() for _ in range(2)]
+    assert all(th.equal(again[0][k], again[1][k]) for k in again[0])
     # a taught draw inside the study's seeds (where the held-out tier comes from) is refused
     bad = tmp_path / "bad.yaml"
     text = (clone_agent.DEFAULT_CONFIG).read_text().replace("wide_seeds: [1000, 1800]",
