@@ -248,6 +248,22 @@ def _cell(entry: dict | None) -> str:
     return "-" if entry is None else f"{entry['success']}/{entry['n']}"
 
 
+#: The per-policy table of the tier's agent studies (this one and :mod:`experiments.clone_agent`).
+POLICY_TABLE_HEAD = [
+    "| policy | train success | held-out success | held-out sequences | held-out successes "
+    "with sliding or whole-arm modes |",
+    "|---|---|---|---|---|",
+]
+FIXED4_LABEL = "fixed-4 (zero decisions: all-rolling, four equal segments)"
+
+
+def policy_table_row(label: str, row: dict) -> str:
+    """One line of :data:`POLICY_TABLE_HEAD`'s table from a row of :func:`_evaluate` per split."""
+    h = row["held_out"]
+    seqs, slide = h.get("sequences", ""), h.get("sliding_or_whole_arm", "")
+    return f"| {label} | {_cell(row.get('train'))} | {_cell(h)} | {seqs} | {slide} |"
+
+
 def _table(s: dict, tasks: dict) -> str:
     m = s["machine"]
     lines = [
@@ -262,23 +278,18 @@ def _table(s: dict, tasks: dict) -> str:
         + ". Model physics (the rehearsed bound: also PyBullet); the tier's train split "
         f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
         "",
-        "| policy | train success | held-out success | held-out sequences | held-out successes "
-        "with sliding or whole-arm modes |",
-        "|---|---|---|---|---|",
+        *POLICY_TABLE_HEAD,
     ]
     for name, r in s["rows"].items():
         label = {
             "bound": "bound: exhaustive over the encoding's actions (time bins, null levels)",
             "rehearsed bound": "rehearsed bound: the bound's plans that PyBullet also executes "
             "(held-out split)",
-            "fixed-4": "fixed-4 (zero decisions: all-rolling, four equal segments)",
+            "fixed-4": FIXED4_LABEL,
         }.get(name, name)
         if "taught" in r:
             label += f" ({r['taught']['decisions']} decisions)"
-        h = r["held_out"]
-        seqs = h.get("sequences", "")
-        slide = h.get("sliding_or_whole_arm", "")
-        lines.append(f"| {label} | {_cell(r.get('train'))} | {_cell(h)} | {seqs} | {slide} |")
+        lines.append(policy_table_row(label, r))
     lines += [
         "",
         f"Behaviour cloning fits {s['n_demonstrations']} decisions of the bound's train-split "

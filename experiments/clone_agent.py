@@ -289,11 +289,9 @@ def _plot(s: dict, n_held_out: int, path: Path) -> None:
     plt.close(fig)
 
 
-def _cell(entry: dict) -> str:
-    return f"{entry['success']}/{entry['n']}"
-
-
 def _table(s: dict, tasks: dict) -> str:
+    from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, policy_table_row
+
     m, t = s["machine"], s["tasks"]
     lines = [
         "# The dexterous tier's agent by imitation",
@@ -313,18 +311,10 @@ def _table(s: dict, tasks: dict) -> str:
         f"{s['decisions']} decisions. Evaluation in model physics on the tier's train split "
         f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
         "",
-        "| policy | train success | held-out success | held-out sequences | held-out successes "
-        "with sliding or whole-arm modes |",
-        "|---|---|---|---|---|",
+        *POLICY_TABLE_HEAD,
     ]
-    for name, r in s["rows"].items():
-        label = "fixed-4 (zero decisions: all-rolling, four equal segments)" if name == "fixed-4" \
-            else name  # fmt: skip
-        h = r["held_out"]
-        lines.append(
-            f"| {label} | {_cell(r['train'])} | {_cell(h)} | {h['sequences']} | "
-            f"{h['sliding_or_whole_arm']} |"
-        )
+    lines += [policy_table_row(FIXED4_LABEL if k == "fixed-4" else k, r)
+              for k, r in s["rows"].items()]  # fmt: skip
     lines += [
         "",
         "Behaviour cloning (negative log-likelihood, first -> last step): "
