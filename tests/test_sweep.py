@@ -160,3 +160,7 @@ def test_sweep_report_names_failures():
         "backend": "serial", "units": 2, "resumed": 0, "failed": 1, "unit_wall_time": 2.0,
         "errors": {"b": "KeyError: 'x'"},
     }  # fmt: skip
+    assert rep.failure_message() == "1 of 2 units raised: b: KeyError: 'x'"
+    failed = [UnitOutcome(f"u{i}", False, None, f"E{i}\ntrace", 0.0) for i in range(5)]
+    many = SweepReport.of(failed, Backend())
+    assert many.failure_message() == "5 of 5 units raised: u0: E0; u1: E1; u2: E2 (and 2 more)"
