@@ -193,8 +193,8 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     levels = _env(cfg["env_id"]).get_wrapper_attr("null_levels")
     fixed4 = make_policy("fixed", n_segments=4)
     table = {"fixed-4": {s: _evaluate(fixed4, tasks[s]) for s in SPLITS}}
-    previous = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
-    table["shipped agent"] = {s: _evaluate(previous, tasks[s]) for s in SPLITS}
+    shipped_agent = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
+    table["shipped agent"] = {s: _evaluate(shipped_agent, tasks[s]) for s in SPLITS}
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
     for seed in cfg["bc_seeds"]:
@@ -217,7 +217,8 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
                           "loss_first": losses[0], "loss_last": losses[-1]},
         }  # fmt: skip
         save_run(run_dir, model, run_config)
-        clones[seed] = {"run": str(run_dir), "loss_first": losses[0], "loss_last": losses[-1]}
+        clones[seed] = {"run": display_path(run_dir), "loss_first": losses[0],
+                        "loss_last": losses[-1]}  # fmt: skip
     scaling = []
     for n in cfg.get("scaling") or []:
         taught = tier_rows + wide_rows[:n]
