@@ -60,8 +60,15 @@ CONFIG_KEYS = (
     "scaling",
     "ship_seed",
 )
-#: The reachable-set study's draws (``experiments/configs/reachable_set.yaml``): the tier's pool.
-STUDY_SEEDS = range(0, 200)
+
+
+def _study_seeds() -> range:
+    """The reachable-set study's draws (``experiments/configs/reachable_set.yaml``): the pool
+    the tier, its held-out split included, was chosen from."""
+    from wag_gym.evaluation.config import read_yaml
+
+    study = read_yaml(CONFIG_DIR / "reachable_set.yaml")
+    return range(study["seed0"], study["seed0"] + study["n_draws"])
 
 
 @functools.lru_cache(maxsize=2)
@@ -112,10 +119,11 @@ def _check_config(cfg: dict) -> dict:
     lo, hi = cfg["wide_seeds"]
     if not (isinstance(lo, int) and isinstance(hi, int) and 0 <= lo < hi):
         raise UsageError(f"wide_seeds must be [start, stop) integers, got {cfg['wide_seeds']!r}")
-    if lo < STUDY_SEEDS.stop and hi > STUDY_SEEDS.start:
+    study = _study_seeds()
+    if lo < study.stop and hi > study.start:
         raise UsageError(
             f"wide_seeds {cfg['wide_seeds']} overlap the reachable-set study's draws "
-            f"{STUDY_SEEDS.start}..{STUDY_SEEDS.stop - 1}, from which the held-out tier was chosen"
+            f"{study.start}..{study.stop - 1}, from which the held-out tier was chosen"
         )
     if cfg["ship_seed"] not in cfg["bc_seeds"]:
         raise UsageError(f"ship_seed {cfg['ship_seed']} is not one of bc_seeds {cfg['bc_seeds']}")
