@@ -62,7 +62,7 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
 
     Resets ``env`` (an encoded discrete id, model physics) with ``options``, searches the
     actions of its encoding (:func:`baselines.search.decision_search` over its time bins, longest
-    segment first, and its null levels) and, unless ``rehearse``, replays the plan through the
+    segment first, and its null levels) and replays the plan through the
     encoding, recording what the agent would have seen.
 
     Args:
@@ -71,7 +71,7 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
             "grasp": ...}``).
         max_evaluations: The search's budget.
         rehearse: Keep only plans PyBullet also executes (:class:`baselines.search.Rehearsal`);
-            no demonstrations.
+            the demonstrations are then those plans, recorded in the model as without it.
 
     Returns:
         ``(row, demos)``: the search's figures (``found``, ``cost``, ``modes``,
@@ -105,7 +105,7 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
         "wall_time": plan.wall_time,
     }
     demos: list = []
-    if not plan.found or rehearse:
+    if not plan.found:
         return row, demos
     for action in plan.actions:  # replay through the encoding, recording what it saw
         mode, params = action

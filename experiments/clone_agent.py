@@ -60,6 +60,8 @@ CONFIG_KEYS = (
     "scaling",
     "ship_seed",
 )
+#: Keys a config may leave out, with their defaults.
+OPTIONAL_KEYS = {"rehearse": False}
 
 
 def _study_seeds() -> range:
@@ -85,7 +87,8 @@ def demonstration_unit(spec: dict) -> dict:
 
     Args:
         spec: ``env_id``, ``max_evaluations``, ``source`` (``"tier"``: task ``seed`` of the tier;
-            ``"wide"``: draw ``seed`` of the wide family from its derived grasp) and ``seed``.
+            ``"wide"``: draw ``seed`` of the wide family from its derived grasp), ``seed`` and
+            ``rehearse`` (the bound keeps only plans PyBullet executes).
 
     Returns:
         The row of :func:`experiments.agent_limits.encoding_bound` with ``demos``: per decision
@@ -99,7 +102,8 @@ def demonstration_unit(spec: dict) -> dict:
     else:
         draw = seeded_wide_task(spec["seed"])
         options = {"task": draw.task, "grasp": draw.grasp}
-    row, demos = encoding_bound(_env(spec["env_id"]), options, spec["max_evaluations"])
+    env = _env(spec["env_id"])
+    row, demos = encoding_bound(env, options, spec["max_evaluations"], spec["rehearse"])
     row["demos"] = [
         {"obs": [float(v) for v in o], "action": int(a), "mask": _bits(m)} for o, a, m in demos
     ]
@@ -113,6 +117,7 @@ def _bits(mask) -> str:
 def _check_config(cfg: dict) -> dict:
     from wag_gym.evaluation.config import UsageError
 
+    cfg = {**OPTIONAL_KEYS, **cfg}
     missing = [k for k in CONFIG_KEYS if k not in cfg]
     if missing:
         raise UsageError(f"config {cfg['path']!r} lacks {', '.join(missing)}")
@@ -181,7 +186,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     start = time.perf_counter()
     backend = backend or Backend()
     store = UnitStore(out / "units.jsonl").start(resume)
-    base = {"env_id": cfg["env_id"], "max_evaluations": cfg["max_evaluations"]}
+    base = {k: cfg[k] for k in ("env_id", "max_evaluations", "rehearse")}
     tier = list(dexterous_split("train"))[: cfg["tier_tasks"]]
     wide = list(range(*cfg["wide_seeds"]))
     units = [Unit(f"tier|{s}", demonstration_unit, ({**base, "source": "tier", "seed": s},))
@@ -244,7 +249,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
         "command": command,
         "config": display_path(cfg["path"]),
         "config_sha256": file_sha256(cfg["path"]),
-        "settings": {k: cfg.get(k) for k in CONFIG_KEYS},
+        "settings": {k: cfg.get(k) for k in (*CONFIG_KEYS, *OPTIONAL_KEYS)},
         "machine": machine_info(),
         "finished": utc_now(),
         "backend": report.backend,
@@ -361,7 +366,7 @@ def main(argv: list[str] | None = None) -> int:
     add_backend_arguments(parser, store="OUT/units.jsonl")
     try:
         args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+        cfg = _check_config(load_config(args.config, (*CONFIG_KEYS, *OPTIONAL_KEYS), args.quick))
         out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
         command = "python -m experiments.clone_agent" + (" --quick" if args.quick else "")
         if args.config != str(DEFAULT_CONFIG):
