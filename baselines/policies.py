@@ -25,6 +25,9 @@ name           what it does
                state (in closed loop the measured one), and only its first decision executed.
 =============  ===============================================================================
 
+Beside them, :class:`GuidedPolicy` wraps a trained agent: its most probable actions first, a
+small depth-first search of the model (the agent with lookahead), then replayed.
+
 ``planner`` and ``exhaustive`` are open loop: they plan once at reset and replay, whatever the
 world does (with ``feedback="closed"`` the env still starts each segment from the measured
 state, but the decisions are the plan's). ``receding`` closes the loop over the decisions.
@@ -80,6 +83,7 @@ __all__ = [
     "PlannerPolicy",
     "ExhaustivePolicy",
     "ExhaustiveResult",
+    "GuidedPolicy",
     "RecedingHorizonPolicy",
     "exhaustive_search",
     "all_rolling",
@@ -698,6 +702,63 @@ class ExhaustivePolicy(_ReplayPolicy):
             self._set_plan(self.result.modes if self.result.found else [], ends, env)
         self.n_evaluations = self.result.n_evaluations
         self.planned_cost = self.result.cost if self.result.found else None
+
+
+class GuidedPolicy(_ReplayPolicy):
+    """A trained agent guiding a small depth-first search of the model: the agent with lookahead.
+
+    At reset, :func:`baselines.search.decision_search` on the env's model-physics planning copy,
+    with the agent's own actions as the children of every decision state, most probable first
+    (:meth:`~wag_gym.evaluation.sb3.SB3Policy.action_ranking`): the agent's action, and when
+    the model refuses it or its continuation misses the goal, the agent's next most probable
+    one, depth first, until a plan reaches the goal in the model or ``max_evaluations``
+    segments are solved; the plan is then replayed. A budget of the plan's length is the agent
+    alone when its own plan succeeds. Without a plan within the budget the agent acts alone.
+
+    Args:
+        agent: A policy with ``action_ranking(obs, env)`` (a deterministic discrete
+            ``MaskablePPO`` of :func:`~wag_gym.evaluation.sb3.load_agent`) and ``act``.
+        max_evaluations: Segments the search may solve per episode, >= 1.
+        first_found: Replay the first plan found; else the cheapest found within the budget
+            (branch and bound over the agent's actions).
+
+    Attributes:
+        result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
+    """
+
+    def __init__(self, agent, max_evaluations: int = 20, first_found: bool = True) -> None:
+        super().__init__()
+        if not callable(getattr(agent, "action_ranking", None)):
+            raise ValueError(
+                f"GuidedPolicy needs an agent with action_ranking(obs, env), got "
+                f"{type(agent).__name__}"
+            )
+        if not isinstance(first_found, (bool, np.bool_)):
+            raise ValueError(f"first_found must be True or False, got {first_found!r}")
+        self.agent = agent
+        self.max_evaluations = _check_int("max_evaluations", max_evaluations, 1)
+        self.first_found = bool(first_found)
+        self.name = f"{getattr(agent, 'name', 'agent')} + lookahead {self.max_evaluations}"
+        self.result = None
+
+    def reset(self, env) -> None:
+        from baselines.search import decision_search
+
+        self.agent.reset(env)
+        self.result = decision_search(
+            env,
+            max_evaluations=self.max_evaluations,
+            first_found=self.first_found,
+            ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin),
+        )
+        self._set_actions(self.result.actions)
+        self.n_evaluations = self.result.n_evaluations
+        self.planned_cost = self.result.cost if self.result.found else None
+
+    def act(self, obs: np.ndarray, env) -> NativeAction:
+        if self.result.found:
+            return super().act(obs, env)
+        return self.agent.act(obs, env)
 
 
 class RecedingHorizonPolicy(Policy):

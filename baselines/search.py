@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wag_gym.evaluation.policy import NativeAction, native_action
-from wag_gym.modes import ContactMode, decode_mode
+from wag_gym.modes import ContactMode, decode_mode, mode_index
 
 __all__ = ["DecisionPlan", "Rehearsal", "decision_search", "decision_planner", "redundant"]
 
@@ -207,6 +207,7 @@ def decision_search(
     on_state: Callable[[object], None] | None = None,
     fractions: Sequence[float] | None = None,
     verify: Callable[[list[NativeAction]], bool] | None = None,
+    ranking: Callable[[object], list[NativeAction]] | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -232,6 +233,10 @@ def decision_search(
             best; the plan counts only when it returns True (e.g. a :class:`Rehearsal` in
             PyBullet), else it is dropped and counted in ``n_rejected``. Its actions start
             from the env's current state.
+        ranking: Instead of the grid (or ``fractions``) and ``null_levels``, the children of a
+            decision state are ``ranking(env)``'s native actions in its order (a policy's
+            actions, most probable first: :class:`baselines.policies.GuidedPolicy`), those of
+            modes the env does not admit dropped; the search is then over the ranker's actions.
 
     Returns:
         The :class:`DecisionPlan`.
@@ -265,49 +270,64 @@ def decision_search(
     best: dict = {"cost": math.inf, "path": None}
     stopped = False
 
-    def expand(path: list) -> None:
-        nonlocal stopped
-        state = twin.snapshot()
-        t0 = twin.t
-        if on_state is not None:
-            on_state(twin)
+    def children():
+        """``(mode, action, level, t_end)`` of the current state's children, in search order;
+        ``t_end`` is what ``observer`` is told a failed step ends at: a time, ``"now"`` (the env's
+        time after the step: a stopped segment continued) or None (``info["switch_time"]``)."""
+        admitted = _admitted_modes(twin, stats, observer)
+        if ranking is not None:
+            allowed = {mode_index(m): m for m in admitted}
+            for action in ranking(twin):
+                if int(action[0]) in allowed:
+                    level = float(action[1][1]) if len(action[1]) > 1 else 0.0
+                    yield allowed[int(action[0])], action, level, "now" if twin.continuing else None
+            return
         if twin.continuing:
             times = [None]
         elif fractions is not None:
             times = list(dict.fromkeys(fractions))
         else:
             times = _grid_times(twin, grid)
-        for mode in _admitted_modes(twin, stats, observer):
+        for mode in admitted:
             for t_next in times:
                 for level in levels if redundant(mode) else [0.0]:
-                    if max_evaluations is not None and stats["evals"] >= max_evaluations:
-                        stopped = True
-                        return
-                    stats["evals"] += 1
                     if fractions is not None and t_next is not None:  # t_next is a fraction
-                        action = _fraction_action(twin, mode, t_next, level)
+                        yield mode, _fraction_action(twin, mode, t_next, level), level, None
+                    elif t_next is None:
+                        yield mode, native_action(twin, mode, T, level), level, "now"
                     else:
-                        action = native_action(twin, mode, T if t_next is None else t_next, level)
-                    _, _, terminated, _, info = twin.step(action)
-                    if info["failure_code"]:
-                        if observer is not None:
-                            t_end = twin.t if t_next is None else t_next
-                            if fractions is not None and t_next is not None:
-                                t_end = info["switch_time"]
-                            observer(str(mode), t0, t_end, info)
-                    elif twin.episode_cost < best["cost"]:
-                        step = [*path, (action, str(mode), t0, level, twin.continuing)]
-                        if not terminated:
-                            expand(step)
-                        elif verify is not None and not verify([p[0] for p in step]):
-                            stats["rejected"] += 1
-                        else:
-                            best["cost"], best["path"] = twin.episode_cost, step
-                            if first_found:
-                                stopped = True
-                    twin.restore(state)
-                    if stopped:
-                        return
+                        yield mode, native_action(twin, mode, t_next, level), level, t_next
+
+    def expand(path: list) -> None:
+        nonlocal stopped
+        state = twin.snapshot()
+        t0 = twin.t
+        if on_state is not None:
+            on_state(twin)
+        for mode, action, level, t_end in list(children()):
+            if max_evaluations is not None and stats["evals"] >= max_evaluations:
+                stopped = True
+                return
+            stats["evals"] += 1
+            _, _, terminated, _, info = twin.step(action)
+            if info["failure_code"]:
+                if observer is not None:
+                    if t_end is None:
+                        t_end = info["switch_time"]
+                    observer(str(mode), t0, twin.t if t_end == "now" else t_end, info)
+            elif twin.episode_cost < best["cost"]:
+                step = [*path, (action, str(mode), t0, level, twin.continuing)]
+                if not terminated:
+                    expand(step)
+                elif verify is not None and not verify([p[0] for p in step]):
+                    stats["rejected"] += 1
+                else:
+                    best["cost"], best["path"] = twin.episode_cost, step
+                    if first_found:
+                        stopped = True
+            twin.restore(state)
+            if stopped:
+                return
 
     expand([])
     if best["path"]:

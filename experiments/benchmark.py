@@ -233,7 +233,15 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
             seeds = seeds[: int(max_seeds)] if max_seeds is not None else seeds
         params = {**(e.get("params") or {}), **(kind_params.get(e["kind"]) or {})}
         if e["kind"] == "agent":
+            lookahead = params.pop("lookahead", None)
             params = {"run": str(_agent_run(params, pretrained_dir, where))}
+            if lookahead is not None:
+                if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
+                    raise UsageError(
+                        f"{where}: lookahead of {name!r} must be an integer >= 1 (model "
+                        f"segments), got {lookahead!r}"
+                    )
+                params["lookahead"] = lookahead
         env_kwargs = e.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
@@ -256,7 +264,8 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
 
 
 def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
-    """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}``."""
+    """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}`` (its
+    optional ``lookahead``, the budget of :class:`baselines.policies.GuidedPolicy`, taken off)."""
     from agents import PRETRAINED_DIR
     from wag_gym.evaluation.config import UsageError
 
@@ -264,16 +273,24 @@ def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
         return Path(pretrained_dir or PRETRAINED_DIR) / str(params["pretrained"])
     if set(params) == {"run"}:
         return Path(params["run"])
-    raise UsageError(f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}")
+    raise UsageError(
+        f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}, and optionally "
+        f"lookahead: N; got {sorted(params)}"
+    )
 
 
 def _policy(entry: dict, seed: int | None):
     """A fresh policy of a config entry, with ``seed`` (None: the entry has no seeds)."""
-    from baselines.policies import make_policy
+    from baselines.policies import GuidedPolicy, make_policy
     from wag_gym.evaluation.sb3 import load_agent
 
     if entry["kind"] == "agent":
-        return load_agent(entry["params"]["run"], name=entry["name"])
+        agent = load_agent(entry["params"]["run"], name=entry["name"])
+        if "lookahead" not in entry["params"]:
+            return agent
+        guided = GuidedPolicy(agent, max_evaluations=entry["params"]["lookahead"])
+        guided.name = entry["name"]
+        return guided
     params = dict(entry["params"])
     if seed is not None:
         params["seed"] = seed
@@ -490,6 +507,11 @@ def describe_entry(entry: dict) -> str:
         return (
             f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, "
             f"{c['num_timesteps']} steps"
+            + (
+                f", with a lookahead of {entry['params']['lookahead']} model segments"
+                if "lookahead" in entry["params"]
+                else ""
+            )
         )
     return (
         entry["kind"]

@@ -25,8 +25,13 @@ from*, not actions. This script teaches it more:
 3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the shipped
    agent on the tier's train and held-out splits, through the harness in model physics, and
    the held-out success against the number of wide draws taught (``scaling``: clones of the
-   train split and the first ``n`` draws). PyBullet figures are the benchmark's
-   (``experiments/configs/dexterous.yaml``).
+   train split and the first ``n`` draws). With ``lookahead``, each agent also guides a search
+   of the model of each budget (:class:`baselines.policies.GuidedPolicy`); with ``pybullet``,
+   every policy also runs on the held-out split in PyBullet.
+
+With ``rehearse`` the bound keeps only plans that PyBullet also executes
+(:class:`baselines.search.Rehearsal`): the clones then learn plans that survive execution, not
+the model's cheapest (``experiments/configs/clone_agent_rehearsed.yaml``).
 
 Outputs in ``--out``: ``table.md``, ``summary.json`` (machine, commit, config, wall times) and
 ``scaling.png`` (held-out success against the draws taught; ``pip install "wag_gym[figures]"``).
@@ -60,8 +65,11 @@ CONFIG_KEYS = (
     "scaling",
     "ship_seed",
 )
-#: Keys a config may leave out, with their defaults.
-OPTIONAL_KEYS = {"rehearse": False}
+#: Keys a config may leave out, with their defaults: rehearse (the demonstrations are the bound
+#: plans PyBullet executes), lookahead (the model-segment budgets of
+#: baselines.policies.GuidedPolicy the agents are also evaluated with) and pybullet (also
+#: evaluate on the held-out split in PyBullet).
+OPTIONAL_KEYS = {"rehearse": False, "lookahead": [], "pybullet": False}
 
 
 def _study_seeds() -> range:
@@ -88,7 +96,7 @@ def demonstration_unit(spec: dict) -> dict:
     Args:
         spec: ``env_id``, ``max_evaluations``, ``source`` (``"tier"``: task ``seed`` of the tier;
             ``"wide"``: draw ``seed`` of the wide family from its derived grasp), ``seed`` and
-            ``rehearse`` (the bound keeps only plans PyBullet executes).
+            optionally ``rehearse`` (the bound keeps only plans PyBullet executes; default False).
 
     Returns:
         The row of :func:`experiments.agent_limits.encoding_bound` with ``demos``: per decision
@@ -103,7 +111,8 @@ def demonstration_unit(spec: dict) -> dict:
         draw = seeded_wide_task(spec["seed"])
         options = {"task": draw.task, "grasp": draw.grasp}
     env = _env(spec["env_id"])
-    row, demos = encoding_bound(env, options, spec["max_evaluations"], spec["rehearse"])
+    rehearse = spec.get("rehearse", False)
+    row, demos = encoding_bound(env, options, spec["max_evaluations"], rehearse)
     row["demos"] = [
         {"obs": [float(v) for v in o], "action": int(a), "mask": _bits(m)} for o, a, m in demos
     ]
@@ -130,6 +139,14 @@ def _check_config(cfg: dict) -> dict:
             f"wide_seeds {cfg['wide_seeds']} overlap the reachable-set study's draws "
             f"{study.start}..{study.stop - 1}, from which the held-out tier was chosen"
         )
+    budgets = cfg["lookahead"]
+    if not isinstance(budgets, list) or any(
+        isinstance(b, bool) or not isinstance(b, int) or b < 1 for b in budgets
+    ):
+        raise UsageError(f"lookahead must be a list of integers >= 1, got {budgets!r}")
+    for key in ("rehearse", "pybullet"):
+        if not isinstance(cfg[key], bool):
+            raise UsageError(f"{key} must be true or false, got {cfg[key]!r}")
     if cfg["ship_seed"] not in cfg["bc_seeds"]:
         raise UsageError(f"ship_seed {cfg['ship_seed']} is not one of bc_seeds {cfg['bc_seeds']}")
     return cfg
@@ -173,7 +190,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from agents import PRETRAINED_DIR
     from agents.config import resolve_config
     from agents.ship import ship_run
-    from baselines.policies import make_policy
+    from baselines.policies import GuidedPolicy, make_policy
     from experiments.agent_limits import SPLITS, _evaluate
     from experiments.clone_agent import demonstration_unit  # by reference, also from __main__
     from experiments.provenance import file_sha256, machine_info, utc_now
@@ -204,17 +221,28 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     t0 = time.perf_counter()
     tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in SPLITS}
     levels = _env(cfg["env_id"]).get_wrapper_attr("null_levels")
-    fixed4 = make_policy("fixed", n_segments=4)
-    table = {"fixed-4": {s: _evaluate(fixed4, tasks[s]) for s in SPLITS}}
-    shipped_agent = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
-    table["shipped agent"] = {s: _evaluate(shipped_agent, tasks[s]) for s in SPLITS}
+    table, pybullet = {}, {}
+
+    def measure(name: str, policy, lookahead: bool = True) -> None:
+        """``policy`` (and, when ``lookahead``, it guiding each budget's search) in the model on
+        both splits and, with ``pybullet``, in PyBullet on the held-out split."""
+        variants = [(name, policy)]
+        if lookahead:
+            variants += [(f"{name} + lookahead {b}", GuidedPolicy(policy, max_evaluations=b))
+                         for b in cfg["lookahead"]]  # fmt: skip
+        for label, p in variants:
+            table[label] = {s: _evaluate(p, tasks[s]) for s in SPLITS}
+            if cfg["pybullet"]:
+                pybullet[label] = _evaluate(p, tasks["held_out"], physics="pybullet")
+
+    measure("fixed-4", make_policy("fixed", n_segments=4), lookahead=False)
+    measure("shipped agent", load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent"))
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
     for seed in cfg["bc_seeds"]:
         model, losses = _clone(cfg, rows, seed, cfg["bc_epochs"])
         name = f"clone seed {seed}"
-        table[name] = {s: _evaluate(SB3Policy(model, name=name, null_levels=levels), tasks[s])
-                       for s in SPLITS}  # fmt: skip
+        measure(name, SB3Policy(model, name=name, null_levels=levels))
         run_dir = runs / f"seed_{seed}"
         run_config = {
             "algo": "maskable_ppo",
@@ -262,6 +290,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
                   "wide": len(wide), "wide_solved": sum(r["found"] for r in wide_rows)},
         "decisions": int(sum(len(r["demos"]) for r in rows)),
         "rows": table,
+        "pybullet_rows": pybullet,
         "clones": clones,
         "scaling": scaling,
         "shipped": shipped,
@@ -304,7 +333,7 @@ def _plot(s: dict, n_held_out: int, path: Path) -> None:
 
 
 def _table(s: dict, tasks: dict) -> str:
-    from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, policy_table_row
+    from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, _cell, policy_table_row
 
     m, t = s["machine"], s["tasks"]
     lines = [
@@ -329,6 +358,20 @@ def _table(s: dict, tasks: dict) -> str:
     ]
     lines += [policy_table_row(FIXED4_LABEL if k == "fixed-4" else k, r)
               for k, r in s["rows"].items()]  # fmt: skip
+    if s.get("pybullet_rows"):
+        lines += [
+            "",
+            f"The held-out split ({len(tasks['held_out'])} tasks) in PyBullet, open loop (the "
+            "benchmark's physics): successes, the mean executed cost of the successes and the "
+            "mean decision time per task (model lookahead included).",
+            "",
+            "| policy | held-out success, PyBullet | cost | decision time per task |",
+            "|---|---|---|---|",
+        ]
+        for k, r in s["pybullet_rows"].items():
+            cost = "-" if r["cost"] is None else f"{r['cost']:.2f}"
+            label = FIXED4_LABEL if k == "fixed-4" else k
+            lines.append(f"| {label} | {_cell(r)} | {cost} | {1000 * r['decision_time']:.0f} ms |")
     lines += [
         "",
         "Behaviour cloning (negative log-likelihood, first -> last step): "

@@ -92,7 +92,13 @@ def test_clone_agent_quick_run(tmp_path):
                              "--no-progress"]) == 0  # fmt: skip
     s = json.loads((out / "summary.json").read_text())
     assert s["tasks"] == {"tier_train": 1, "tier_train_solved": 1, "wide": 2, "wide_solved": 1}
-    assert set(s["rows"]) == {"fixed-4", "shipped agent", "clone seed 0"}
+    agents = {"shipped agent", "clone seed 0"}
+    assert set(s["rows"]) == {"fixed-4", *agents, *(f"{a} + lookahead 3" for a in agents)}
+    assert set(s["pybullet_rows"]) == set(s["rows"])
+    assert all(r["n"] == 1 and 0 <= r["success"] <= 1 for r in s["pybullet_rows"].values())
+    for agent in agents:  # the lookahead never solves fewer model tasks than the agent alone
+        for split, row in s["rows"][agent].items():
+            assert s["rows"][f"{agent} + lookahead 3"][split]["success"] >= row["success"]
     assert [c["wide_draws"] for c in s["scaling"]] == [0, 1, 2] and (out / "scaling.png").is_file()
     # a wide draw's demonstrations are what the env shows along the plan, under its masks
     unit = clone_agent.demonstration_unit(
@@ -110,6 +116,17 @@ def test_clone_agent_quick_run(tmp_path):
                               env.get_wrapper_attr("action_masks")())  # fmt: skip
         obs, _, _, _, info = env.step(d["action"])
     assert info["is_success"]
+    # a rehearsed unit demonstrates a plan that PyBullet executes to the goal
+    spec = {"env_id": "WholeArmGraspDexterousDiscrete-v0", "max_evaluations": 60,
+            "source": "wide", "seed": 1000, "rehearse": True}  # fmt: skip
+    rehearsed = clone_agent.demonstration_unit(spec)
+    assert rehearsed["found"] and rehearsed["n_rehearsals"] >= 1 and rehearsed["demos"]
+    world = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="pybullet")
+    world.reset(options={"task": draw.task, "grasp": draw.grasp})
+    for d in rehearsed["demos"]:
+        _, _, terminated, _, info = world.step(d["action"])
+    assert terminated and info["is_success"]
+    world.close()
     # the clone is a run directory the harness loads, and a function of its seed and data
     policy = load_agent(runs / "seed_0")
     assert policy.bins == 5 and policy.null_levels == (-1.0, 0.0, 1.0)

@@ -18,7 +18,9 @@ net_arch: [128, 128]
 scaling: [0, 100]
 ship_seed: 0
 rehearse: true
+lookahead: [20, 200]
+pybullet: true
 
 # --quick: a tiny run for the tests
 quick: {max_evaluations: 60, wide_seeds: [1000, 1002], tier_tasks: 1, eval_tasks: 1,
-        bc_seeds: [0], bc_epochs: 20, scaling: [0, 1]}
+        bc_seeds: [0], bc_epochs: 20, scaling: [0, 1], lookahead: [3]}

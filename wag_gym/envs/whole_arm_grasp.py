@@ -1245,6 +1245,11 @@ class WholeArmGraspEnv(gym.Env):
             ]
         )
 
+    def observe(self) -> np.ndarray:
+        """The observation of the current state: what the last :meth:`reset` or :meth:`step`
+        returned (a search on :meth:`planning_copy` reads it after :meth:`restore`)."""
+        return self._observation()
+
     def _observation(self) -> np.ndarray:
         T = self.task.t_goal
         q = self.q_measured

@@ -303,12 +303,50 @@ class SB3Policy:
             return self._native(mode, *params)
         return action
 
-    def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
-        """``model.predict(obs, deterministic=True, action_masks=masks)[0]`` of a MaskablePPO.
+    def action_ranking(self, obs: np.ndarray, env) -> list:
+        """The encoding's actions the masks allow, most probable first, as native actions.
 
-        The steps of ``MaskableActorCriticPolicy.predict`` for one observation: the observation
-        as a batch of one (``obs_to_tensor``), ``get_distribution`` with the masks and the mode
-        ``argmax(probs)``, with the distribution built without argument validation.
+        The order a search guided by the agent tries them in
+        (:class:`baselines.policies.GuidedPolicy`); its first entry is :meth:`act`'s action.
+        Ties keep the encoding's index order.
+
+        Args:
+            obs: The observation (raw; normalised here when the run was trained so).
+            env: The unwrapped environment (its ``action_masks()``).
+
+        Returns:
+            Native actions ``(mode index, params)``.
+
+        Raises:
+            ValueError: for a model that is not a deterministic maskable agent of the discrete
+                encoding (only its distribution over a finite action set gives an order).
+        """
+        if not self._forward:
+            raise ValueError(
+                f"action_ranking needs a deterministic MaskablePPO of the discrete encoding, got "
+                f"{type(self.model).__name__} with the {self.encoding} encoding"
+            )
+        if self.obs_normalizer is not None:
+            obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
+        masks = np.repeat(
+            np.asarray(env.action_masks(), dtype=bool),
+            self.bins * (len(self.null_levels or ()) or 1),
+        )
+        probs = self._masked_probs(obs, masks)
+        order = np.argsort(-probs, kind="stable")[: int(masks.sum())]
+        return [self._native(*self._decode(int(a), self.bins, self.null_levels)) for a in order]
+
+    def _masked_mode(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """``model.predict(obs, deterministic=True, action_masks=masks)[0]`` of a MaskablePPO:
+        the mode ``argmax(probs)`` of :meth:`_masked_probs`."""
+        return np.argmax(self._masked_probs(obs, masks)).reshape(())
+
+    def _masked_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """The masked action probabilities of a MaskablePPO for one observation.
+
+        The steps of ``MaskableActorCriticPolicy.predict``: the observation as a batch of one
+        (``obs_to_tensor``), ``get_distribution`` with the masks, with the distribution built
+        without argument validation.
         """
         import torch
         from sb3_contrib.common.maskable.distributions import MaskableCategorical
@@ -320,7 +358,7 @@ class SB3Policy:
             logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
             logits = logits.view(-1, policy.action_dist.action_dim)
             dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
-            return torch.argmax(dist.probs, dim=1).numpy().reshape(())
+            return dist.probs.numpy()[0]
 
 
 def _is_hybrid_box(space) -> bool:

@@ -1,0 +1,143 @@
+"""The agent with lookahead: an agent's action ranking guiding the decision search."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from baselines.policies import FixedPolicy, GuidedPolicy
+from baselines.search import _fraction_action, decision_search, redundant
+from wag_gym.envs.encodings import decode_discrete, native_action_of
+from wag_gym.evaluation.harness import evaluate
+from wag_gym.evaluation.policy import native_action
+from wag_gym.evaluation.sb3 import SB3Policy, load_agent
+from wag_gym.modes import decode_mode
+
+ENV = "WholeArmGraspDexterous-v0"
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    from agents import PRETRAINED_DIR
+
+    return load_agent(PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0", name="shipped")
+
+
+def _same(a, b) -> bool:
+    return int(a[0]) == int(b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_the_ranking_is_every_allowed_action_most_probable_first(shipped):
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 4})
+    masks = np.repeat(env.action_masks(), shipped.bins * len(shipped.null_levels))
+    probs = shipped._masked_probs(obs, masks)
+    ranking = shipped.action_ranking(obs, env)
+    assert len(ranking) == int(masks.sum())
+    assert _same(ranking[0], shipped.act(obs, env))  # the agent's own action first
+    # the ranking's probabilities, looked up by decoding every allowed index, never increase
+    index = {}
+    for a in np.flatnonzero(masks):
+        action = native_action_of(*decode_discrete(int(a), shipped.bins, shipped.null_levels))
+        index[(int(action[0]), *map(float, action[1]))] = a
+    ranked = [probs[index[(int(r[0]), *map(float, r[1]))]] for r in ranking]
+    assert all(x >= y for x, y in zip(ranked, ranked[1:]))
+    assert len(index) == len(ranking)
+
+
+def test_a_ranking_in_the_grid_order_is_the_search_over_those_actions():
+    """The ranking hook with the canonical order of ``fractions`` gives the same search."""
+    env = gym.make(ENV, physics="model").unwrapped
+    env.reset(options={"task_seed": 17})
+    fractions = [1.0, 0.75, 0.5, 0.25, 0.0]
+    levels = [-1.0, 0.0, 1.0]
+
+    def canonical(twin):
+        out = []
+        for i in np.flatnonzero(twin.action_masks()):
+            mode = decode_mode(int(i), twin.contacts)
+            for u in [None] if twin.continuing else fractions:
+                for level in levels if redundant(mode) else [0.0]:
+                    if u is None:
+                        out.append(native_action(twin, mode, twin.task.t_goal, level))
+                    else:
+                        out.append(_fraction_action(twin, mode, u, level))
+        return out
+
+    want = decision_search(env, null_levels=levels, fractions=fractions, max_evaluations=400)
+    got = decision_search(env, max_evaluations=400, ranking=canonical)
+    assert want.found and got.found
+    assert got.cost == want.cost and got.modes == want.modes and got.starts == want.starts
+    assert (got.n_evaluations, got.complete) == (want.n_evaluations, want.complete)
+    assert all(_same(a, b) for a, b in zip(got.actions, want.actions))
+
+
+def test_with_the_agents_own_plan_it_is_the_agent(shipped):
+    """On a task the agent solves alone, its first choices succeed: one evaluation per decision
+    and the agent's episode."""
+    alone = evaluate(shipped, ENV, [4], physics="model")[0]
+    guided = GuidedPolicy(shipped, max_evaluations=50)
+    (record,) = evaluate(guided, ENV, [4], physics="model")
+    assert alone.success and record.success
+    assert (record.modes, record.switch_times, record.cost) == (
+        alone.modes, alone.switch_times, alone.cost)  # fmt: skip
+    assert record.n_evaluations == alone.n_segments
+    assert record.policy_planned_cost == pytest.approx(record.planned_cost)
+
+
+def test_the_lookahead_solves_a_task_the_agent_alone_misses(shipped):
+    """Held-out task 48: the agent alone misses; its next choices reach the goal in the model,
+    and every replayed action is one the agent ranks at its state."""
+    assert not evaluate(shipped, ENV, [48], physics="model")[0].success
+    guided = GuidedPolicy(shipped, max_evaluations=100)
+    (record,) = evaluate(guided, ENV, [48], physics="model")
+    plan = guided.result
+    assert record.success and plan.found and 1 < plan.n_evaluations <= 100
+    assert record.planned_cost == pytest.approx(plan.cost)
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 48})
+    for action in plan.actions:
+        assert any(_same(action, r) for r in shipped.action_ranking(obs, env))
+        obs, _, terminated, _, info = env.step(action)
+    assert terminated and info["is_success"]
+
+
+def test_without_a_plan_in_the_budget_the_agent_acts_alone(shipped):
+    alone = evaluate(shipped, ENV, [48], physics="model")[0]
+    guided = GuidedPolicy(shipped, max_evaluations=1)
+    (record,) = evaluate(guided, ENV, [48], physics="model")
+    assert not guided.result.found and not guided.result.complete
+    assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
+
+
+def test_bad_arguments_raise_clear_errors(shipped):
+    from stable_baselines3 import A2C
+
+    with pytest.raises(ValueError, match="needs an agent with action_ranking.*FixedPolicy"):
+        GuidedPolicy(FixedPolicy())
+    with pytest.raises(ValueError, match="max_evaluations must be an integer >= 1, got 0"):
+        GuidedPolicy(shipped, max_evaluations=0)
+    with pytest.raises(ValueError, match="first_found must be True or False, got 'no'"):
+        GuidedPolicy(shipped, first_found="no")
+    box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
+    agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
+    obs, _ = box.reset()
+    with pytest.raises(ValueError, match="needs a deterministic MaskablePPO.*A2C with the box"):
+        agent.action_ranking(obs, box.unwrapped)
+
+
+def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
+    from experiments.benchmark import _policy, describe_entry, load_benchmark_config
+
+    config = tmp_path / "guided.yaml"
+    entry = "{name: guided, kind: agent, params: {pretrained: WholeArmGraspDexterousDiscrete-v0"
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    policy = _policy(e, None)
+    assert isinstance(policy, GuidedPolicy) and policy.max_evaluations == 30
+    assert policy.name == "guided" and describe_entry(e).endswith("lookahead of 30 model segments")
+    for bad, shown in (("0", "0"), ("2.5", "2.5"), ("true", "True")):
+        config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: {bad}}}}}\n")
+        with pytest.raises(ValueError, match=f"lookahead of 'guided' must be .*, got {shown}$"):
+            load_benchmark_config(config)
