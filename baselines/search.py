@@ -24,7 +24,9 @@ found here is, by construction, a plan the environment accepts; a policy replays
 Every segment cost is >= 0, so a prefix whose cost reaches the best complete cost is dropped: the
 result is the optimum over the decisions on the grid (``first_found=False``) unless the
 evaluation budget stops the search (``complete=False``). Ties keep the first found; the order is
-canonical mode index, then the switching time longest first, then the null levels as given.
+canonical mode index, then the switching time longest first, then the null levels as given. With
+``ranking`` the children are a policy's actions in its own order instead (the agent with
+lookahead, :class:`baselines.policies.GuidedPolicy`).
 """
 
 from __future__ import annotations
