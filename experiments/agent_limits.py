@@ -132,16 +132,16 @@ def _evaluate(policy, tasks: list[int], physics: str = "model") -> dict:
     """A policy on tier tasks through the harness: successes, distinct sequences, successes with
     sliding or whole-arm modes, the mean executed cost of the successes and the mean decision
     time per task [s]."""
-    from wag_gym.evaluation.harness import evaluate
+    from wag_gym.evaluation.harness import evaluate, summarize
     from wag_gym.modes import ContactMode
 
     records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics=physics)
-    costs = [r.cost for r in records if r.success]
+    summary = summarize(records)
     return {
-        "success": int(sum(r.success for r in records)),
-        "n": len(records),
-        "cost": float(np.mean(costs)) if costs else None,
-        "decision_time": float(np.mean([r.decision_time for r in records])),
+        "success": summary["n_success"],
+        "n": summary["n_episodes"],
+        "cost": summary["cost_mean"],
+        "decision_time": summary["wall_time_mean"],
         "sequences": len({" ".join(r.modes) for r in records}),
         "sliding_or_whole_arm": int(
             sum(
