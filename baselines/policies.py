@@ -715,42 +715,59 @@ class GuidedPolicy(_ReplayPolicy):
     segments are solved; the plan is then replayed. A budget of the plan's length is the agent
     alone when its own plan succeeds. Without a plan within the budget the agent acts alone.
 
+    With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
+    PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
+    :class:`ExhaustivePolicy`'s ``rehearse``): a model plan that PyBullet does not execute is
+    dropped and the search goes on. Each rehearsal replays a whole episode in PyBullet (about
+    0.1-0.3 s on the tier), so the decision time grows with the plans rejected.
+
     Args:
         agent: A policy with ``action_ranking(obs, env)`` (a deterministic discrete
             ``MaskablePPO`` of :func:`~wag_gym.evaluation.sb3.load_agent`) and ``act``.
         max_evaluations: Segments the search may solve per episode, >= 1.
         first_found: Replay the first plan found; else the cheapest found within the budget
             (branch and bound over the agent's actions).
+        rehearse: Keep only plans that PyBullet executes to the goal in a nominal world.
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
+        n_rehearsals: PyBullet rehearsals of the last reset (0 without ``rehearse``).
     """
 
-    def __init__(self, agent, max_evaluations: int = 20, first_found: bool = True) -> None:
+    def __init__(
+        self, agent, max_evaluations: int = 20, first_found: bool = True, rehearse: bool = False
+    ) -> None:
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
             raise ValueError(
                 f"GuidedPolicy needs an agent with action_ranking(obs, env), got "
                 f"{type(agent).__name__}"
             )
-        if not isinstance(first_found, (bool, np.bool_)):
-            raise ValueError(f"first_found must be True or False, got {first_found!r}")
+        for key, value in (("first_found", first_found), ("rehearse", rehearse)):
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{key} must be True or False, got {value!r}")
         self.agent = agent
         self.max_evaluations = _check_int("max_evaluations", max_evaluations, 1)
         self.first_found = bool(first_found)
-        self.name = f"{getattr(agent, 'name', 'agent')} + lookahead {self.max_evaluations}"
+        self.rehearse = bool(rehearse)
+        self.n_rehearsals = 0
+        kind = "rehearsed lookahead" if self.rehearse else "lookahead"
+        self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}"
         self.result = None
 
     def reset(self, env) -> None:
-        from baselines.search import decision_search
+        from baselines.search import Rehearsal, decision_search
 
         self.agent.reset(env)
-        self.result = decision_search(
-            env,
-            max_evaluations=self.max_evaluations,
-            first_found=self.first_found,
-            ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin),
-        )
+        with Rehearsal(env) if self.rehearse else contextlib.nullcontext() as rehearsal:
+            self.result = decision_search(
+                env,
+                max_evaluations=self.max_evaluations,
+                first_found=self.first_found,
+                ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin),
+                verify=rehearsal,
+            )
+        self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
         self._set_actions(self.result.actions)
         self.n_evaluations = self.result.n_evaluations
         self.planned_cost = self.result.cost if self.result.found else None

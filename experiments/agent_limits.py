@@ -130,8 +130,8 @@ def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[di
 
 def _evaluate(policy, tasks: list[int], physics: str = "model") -> dict:
     """A policy on tier tasks through the harness: successes, distinct sequences, successes with
-    sliding or whole-arm modes, the mean executed cost of the successes and the mean decision
-    time per task [s]."""
+    sliding or whole-arm modes, the mean executed cost of the successes, the mean decision
+    time per task [s] and per task its success and executed cost (``outcomes``)."""
     from wag_gym.evaluation.harness import evaluate, summarize
     from wag_gym.modes import ContactMode
 
@@ -150,6 +150,7 @@ def _evaluate(policy, tasks: list[int], physics: str = "model") -> dict:
                 for r in records
             )
         ),  # fmt: skip
+        "outcomes": {str(r.task_seed): [bool(r.success), float(r.cost)] for r in records},
     }
 
 

@@ -234,6 +234,7 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         params = {**(e.get("params") or {}), **(kind_params.get(e["kind"]) or {})}
         if e["kind"] == "agent":
             lookahead = params.pop("lookahead", None)
+            rehearse = params.pop("rehearse", None)
             params = {"run": str(_agent_run(params, pretrained_dir, where))}
             if lookahead is not None:
                 if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
@@ -242,6 +243,13 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
                         f"segments), got {lookahead!r}"
                     )
                 params["lookahead"] = lookahead
+            if rehearse is not None:
+                if not isinstance(rehearse, bool) or lookahead is None:
+                    raise UsageError(
+                        f"{where}: rehearse of {name!r} must be true or false, beside a "
+                        f"lookahead; got rehearse={rehearse!r}, lookahead={lookahead!r}"
+                    )
+                params["rehearse"] = rehearse
         env_kwargs = e.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
@@ -265,7 +273,8 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
 
 def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
     """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}`` (its
-    optional ``lookahead``, the budget of :class:`baselines.policies.GuidedPolicy`, taken off)."""
+    optional ``lookahead`` and ``rehearse`` of :class:`baselines.policies.GuidedPolicy` taken
+    off)."""
     from agents import PRETRAINED_DIR
     from wag_gym.evaluation.config import UsageError
 
@@ -275,7 +284,7 @@ def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
         return Path(params["run"])
     raise UsageError(
         f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}, and optionally "
-        f"lookahead: N; got {sorted(params)}"
+        f"lookahead: N and rehearse: true; got {sorted(params)}"
     )
 
 
@@ -288,7 +297,11 @@ def _policy(entry: dict, seed: int | None):
         agent = load_agent(entry["params"]["run"], name=entry["name"])
         if "lookahead" not in entry["params"]:
             return agent
-        guided = GuidedPolicy(agent, max_evaluations=entry["params"]["lookahead"])
+        guided = GuidedPolicy(
+            agent,
+            max_evaluations=entry["params"]["lookahead"],
+            rehearse=entry["params"].get("rehearse", False),
+        )
         guided.name = entry["name"]
         return guided
     params = dict(entry["params"])
@@ -509,6 +522,7 @@ def describe_entry(entry: dict) -> str:
             f"{c['num_timesteps']} steps"
             + (
                 f", with a lookahead of {entry['params']['lookahead']} model segments"
+                + (" rehearsed in PyBullet" if entry["params"].get("rehearse") else "")
                 if "lookahead" in entry["params"]
                 else ""
             )

@@ -27,7 +27,11 @@ from*, not actions. This script teaches it more:
    the held-out success against the number of wide draws taught (``scaling``: clones of the
    train split and the first ``n`` draws). With ``lookahead``, each agent also guides a search
    of the model of each budget (:class:`baselines.policies.GuidedPolicy`); with ``pybullet``,
-   every policy also runs on the held-out split in PyBullet.
+   every policy also runs on the held-out split in PyBullet. With ``rehearsed_lookahead`` (and
+   ``pybullet``), each agent also guides searches that keep only plans a nominal PyBullet world
+   executes (``GuidedPolicy(rehearse=True)``), on the held-out split in PyBullet; with
+   ``planner`` (``{it_max, seeds}``), the paper's randomized planner runs there too, per seed,
+   as the reference of cost (on the tasks both solve) and decision time.
 
 With ``rehearse`` the bound keeps only plans that PyBullet also executes
 (:class:`baselines.search.Rehearsal`): the clones then learn plans that survive execution, not
@@ -67,9 +71,17 @@ CONFIG_KEYS = (
 )
 #: Keys a config may leave out, with their defaults: rehearse (the demonstrations are the bound
 #: plans PyBullet executes), lookahead (the model-segment budgets of
-#: baselines.policies.GuidedPolicy the agents are also evaluated with) and pybullet (also
-#: evaluate on the held-out split in PyBullet).
-OPTIONAL_KEYS = {"rehearse": False, "lookahead": [], "pybullet": False}
+#: baselines.policies.GuidedPolicy the agents are also evaluated with), pybullet (also
+#: evaluate on the held-out split in PyBullet), rehearsed_lookahead (budgets of
+#: GuidedPolicy(rehearse=True), in PyBullet only) and planner ({it_max, seeds} of the
+#: randomized planner, in PyBullet only: the reference of cost and decision time).
+OPTIONAL_KEYS = {
+    "rehearse": False,
+    "lookahead": [],
+    "pybullet": False,
+    "rehearsed_lookahead": [],
+    "planner": None,
+}
 
 
 def _study_seeds() -> range:
@@ -139,14 +151,31 @@ def _check_config(cfg: dict) -> dict:
             f"wide_seeds {cfg['wide_seeds']} overlap the reachable-set study's draws "
             f"{study.start}..{study.stop - 1}, from which the held-out tier was chosen"
         )
-    budgets = cfg["lookahead"]
-    if not isinstance(budgets, list) or any(
-        isinstance(b, bool) or not isinstance(b, int) or b < 1 for b in budgets
-    ):
-        raise UsageError(f"lookahead must be a list of integers >= 1, got {budgets!r}")
+    for key in ("lookahead", "rehearsed_lookahead"):
+        budgets = cfg[key]
+        if not isinstance(budgets, list) or any(
+            isinstance(b, bool) or not isinstance(b, int) or b < 1 for b in budgets
+        ):
+            raise UsageError(f"{key} must be a list of integers >= 1, got {budgets!r}")
     for key in ("rehearse", "pybullet"):
         if not isinstance(cfg[key], bool):
             raise UsageError(f"{key} must be true or false, got {cfg[key]!r}")
+    planner = cfg["planner"]
+    if planner is not None and not (
+        isinstance(planner, dict)
+        and set(planner) == {"it_max", "seeds"}
+        and isinstance(planner["it_max"], int)
+        and not isinstance(planner["it_max"], bool)
+        and planner["it_max"] >= 1
+        and isinstance(planner["seeds"], list)
+        and planner["seeds"]
+        and all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in planner["seeds"])
+    ):
+        raise UsageError(
+            f"planner must be null or {{it_max: N >= 1, seeds: [k >= 0, ...]}}, got {planner!r}"
+        )
+    if (cfg["rehearsed_lookahead"] or planner is not None) and not cfg["pybullet"]:
+        raise UsageError("rehearsed_lookahead and planner run in PyBullet: set pybullet: true")
     if cfg["ship_seed"] not in cfg["bc_seeds"]:
         raise UsageError(f"ship_seed {cfg['ship_seed']} is not one of bc_seeds {cfg['bc_seeds']}")
     return cfg
@@ -225,17 +254,26 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
     def measure(name: str, policy, lookahead: bool = True) -> None:
         """``policy`` (and, when ``lookahead``, it guiding each budget's search) in the model on
-        both splits and, with ``pybullet``, in PyBullet on the held-out split."""
-        variants = [(name, policy)]
+        both splits and, with ``pybullet``, in PyBullet on the held-out split (the rehearsed
+        lookahead and the planner in PyBullet only)."""
+        variants = [(name, policy, True)]
         if lookahead:
-            variants += [(f"{name} + lookahead {b}", GuidedPolicy(policy, max_evaluations=b))
+            variants += [(f"{name} + lookahead {b}", GuidedPolicy(policy, max_evaluations=b), True)
                          for b in cfg["lookahead"]]  # fmt: skip
-        for label, p in variants:
-            table[label] = {s: _evaluate(p, tasks[s]) for s in SPLITS}
+            variants += [(f"{name} + rehearsed lookahead {b}",
+                          GuidedPolicy(policy, max_evaluations=b, rehearse=True), False)
+                         for b in cfg["rehearsed_lookahead"]]  # fmt: skip
+        for label, p, in_model in variants:
+            if in_model:
+                table[label] = {s: _evaluate(p, tasks[s]) for s in SPLITS}
             if cfg["pybullet"]:
                 pybullet[label] = _evaluate(p, tasks["held_out"], physics="pybullet")
 
     measure("fixed-4", make_policy("fixed", n_segments=4), lookahead=False)
+    for seed in (cfg["planner"] or {}).get("seeds", []):
+        planner = make_policy("planner", it_max=cfg["planner"]["it_max"], seed=seed)
+        label = f"planner-{cfg['planner']['it_max']} seed {seed}"
+        pybullet[label] = _evaluate(planner, tasks["held_out"], physics="pybullet")
     measure("shipped agent", load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent"))
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
@@ -291,6 +329,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
         "decisions": int(sum(len(r["demos"]) for r in rows)),
         "rows": table,
         "pybullet_rows": pybullet,
+        "versus_planner": versus_planner(pybullet),
         "clones": clones,
         "scaling": scaling,
         "shipped": shipped,
@@ -332,6 +371,41 @@ def _plot(s: dict, n_held_out: int, path: Path) -> None:
     plt.close(fig)
 
 
+def versus_planner(rows: dict) -> dict:
+    """Each policy's PyBullet figures against the planner's rows (``planner-N seed k``).
+
+    Args:
+        rows: The PyBullet rows by label (``_evaluate``'s, with ``outcomes``).
+
+    Returns:
+        Per label that is not a planner row: ``pairs``, the (task, planner seed) pairs both
+        solve; ``cost`` and ``planner_cost``, the mean executed cost of each over those pairs
+        (None without one); ``time_ratio``, the planner's mean decision time over the policy's.
+        Empty without planner rows.
+    """
+    planners = {k: r for k, r in rows.items() if k.startswith("planner-")}
+    if not planners:
+        return {}
+    planner_time = float(np.mean([r["decision_time"] for r in planners.values()]))
+    out = {}
+    for label, row in rows.items():
+        if label in planners:
+            continue
+        pairs = [
+            (row["outcomes"][t][1], p["outcomes"][t][1])
+            for p in planners.values()
+            for t in row["outcomes"]
+            if row["outcomes"][t][0] and p["outcomes"][t][0]
+        ]
+        out[label] = {
+            "pairs": len(pairs),
+            "cost": float(np.mean([a for a, _ in pairs])) if pairs else None,
+            "planner_cost": float(np.mean([b for _, b in pairs])) if pairs else None,
+            "time_ratio": planner_time / max(row["decision_time"], 1e-9),
+        }
+    return out
+
+
 def _table(s: dict, tasks: dict) -> str:
     from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, _cell, policy_table_row
 
@@ -359,19 +433,42 @@ def _table(s: dict, tasks: dict) -> str:
     lines += [policy_table_row(FIXED4_LABEL if k == "fixed-4" else k, r)
               for k, r in s["rows"].items()]  # fmt: skip
     if s.get("pybullet_rows"):
+        versus = s.get("versus_planner") or {}
+        head = "| policy | held-out success, PyBullet | cost | decision time per task |"
+        rule = "|---|---|---|---|"
+        against = ""
+        if versus:
+            head += " cost vs the planner on the pairs both solve | planner's time / policy's |"
+            rule += "---|---|"
+            against = (
+                " Against the planner's rows: the mean executed cost of the policy and of the "
+                "planner over the (task, planner seed) pairs both solve, and the planner's mean "
+                "decision time over the policy's."
+            )
         lines += [
             "",
             f"The held-out split ({len(tasks['held_out'])} tasks) in PyBullet, open loop (the "
             "benchmark's physics): successes, the mean executed cost of the successes and the "
-            "mean decision time per task (model lookahead included).",
+            "mean decision time per task (model lookahead and PyBullet rehearsals included)."
+            + against,
             "",
-            "| policy | held-out success, PyBullet | cost | decision time per task |",
-            "|---|---|---|---|",
+            head,
+            rule,
         ]
         for k, r in s["pybullet_rows"].items():
             cost = "-" if r["cost"] is None else f"{r['cost']:.2f}"
             label = FIXED4_LABEL if k == "fixed-4" else k
-            lines.append(f"| {label} | {_cell(r)} | {cost} | {1000 * r['decision_time']:.0f} ms |")
+            line = f"| {label} | {_cell(r)} | {cost} | {1000 * r['decision_time']:.0f} ms |"
+            if versus:
+                v = versus.get(k)
+                if v is None:
+                    line += " - | - |"
+                else:
+                    both = "-"
+                    if v["cost"] is not None:
+                        both = f"{v['cost']:.2f} vs {v['planner_cost']:.2f} ({v['pairs']} pairs)"
+                    line += f" {both} | {v['time_ratio']:.0f}x |"
+            lines.append(line)
     lines += [
         "",
         "Behaviour cloning (negative log-likelihood, first -> last step): "

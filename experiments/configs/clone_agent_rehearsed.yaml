@@ -20,7 +20,14 @@ ship_seed: 0
 rehearse: true
 lookahead: [20, 200]
 pybullet: true
+# the agents' searches that keep only plans a nominal PyBullet world executes
+# (GuidedPolicy(rehearse=True)), and the paper's planner at it_max 10 as the reference of cost and
+# decision time (benchmark seeds of experiments/configs/dexterous.yaml), both on the held-out split
+# in PyBullet
+rehearsed_lookahead: [20, 200, 1000]
+planner: {it_max: 10, seeds: [0, 1, 2]}
 
 # --quick: a tiny run for the tests
 quick: {max_evaluations: 60, wide_seeds: [1000, 1002], tier_tasks: 1, eval_tasks: 1,
-        bc_seeds: [0], bc_epochs: 20, scaling: [0, 1], lookahead: [3]}
+        bc_seeds: [0], bc_epochs: 20, scaling: [1], lookahead: [3],
+        rehearsed_lookahead: [3], planner: {it_max: 1, seeds: [0]}}
