@@ -111,6 +111,28 @@ def test_without_a_plan_in_the_budget_the_agent_acts_alone(shipped):
     assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
 
 
+def test_the_rehearsed_lookahead_replays_only_plans_pybullet_executes(shipped):
+    """Task 4: the agent's own plan passes its one rehearsal and is replayed, to the goal in
+    PyBullet. Task 5: every plan the 200-segment search finds in the model fails in PyBullet
+    (the plain lookahead replays the first and misses), so the rehearsed one rejects each and
+    the agent acts alone."""
+    guided = GuidedPolicy(shipped, max_evaluations=200, rehearse=True)
+    assert guided.name == "shipped + rehearsed lookahead 200"
+    plain = GuidedPolicy(shipped, max_evaluations=200)
+    (alone,) = evaluate(shipped, ENV, [4], physics="pybullet")
+    (record,) = evaluate(guided, ENV, [4], physics="pybullet")
+    assert alone.success and record.success and guided.n_rehearsals == 1
+    assert (record.modes, record.switch_times, record.cost) == (
+        alone.modes, alone.switch_times, alone.cost)  # fmt: skip
+    (missed,) = evaluate(plain, ENV, [5], physics="pybullet")
+    assert plain.result.found and not missed.success
+    (record,) = evaluate(guided, ENV, [5], physics="pybullet")
+    assert not guided.result.found and not record.success
+    assert guided.n_rehearsals == guided.result.n_rejected >= 1
+    (alone,) = evaluate(shipped, ENV, [5], physics="pybullet")
+    assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
+
+
 def test_bad_arguments_raise_clear_errors(shipped):
     from stable_baselines3 import A2C
 
@@ -120,6 +142,8 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, max_evaluations=0)
     with pytest.raises(ValueError, match="first_found must be True or False, got 'no'"):
         GuidedPolicy(shipped, first_found="no")
+    with pytest.raises(ValueError, match="rehearse must be True or False, got 1"):
+        GuidedPolicy(shipped, rehearse=1)
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -137,7 +161,16 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
     policy = _policy(e, None)
     assert isinstance(policy, GuidedPolicy) and policy.max_evaluations == 30
     assert policy.name == "guided" and describe_entry(e).endswith("lookahead of 30 model segments")
+    assert not policy.rehearse
     for bad, shown in (("0", "0"), ("2.5", "2.5"), ("true", "True")):
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: {bad}}}}}\n")
         with pytest.raises(ValueError, match=f"lookahead of 'guided' must be .*, got {shown}$"):
+            load_benchmark_config(config)
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30, rehearse: true}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    assert _policy(e, None).rehearse
+    assert describe_entry(e).endswith("lookahead of 30 model segments rehearsed in PyBullet")
+    for bad in ("lookahead: 30, rehearse: 1", "rehearse: true"):
+        config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
+        with pytest.raises(ValueError, match="rehearse of 'guided' must be true or false, beside"):
             load_benchmark_config(config)

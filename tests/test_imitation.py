@@ -139,3 +139,56 @@ def test_clone_agent_quick_run(tmp_path):
                                                             "wide_seeds: [150, 300]")  # fmt: skip
     bad.write_text(text)
     assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2
+
+
+def test_versus_planner_pairs_the_tasks_both_solve():
+    """The cost comparison uses only (task, planner seed) pairs both solve, and the time ratio
+    is the planner seeds' mean decision time over the policy's."""
+    from experiments.clone_agent import versus_planner
+
+    rows = {
+        "planner-10 seed 0": {"decision_time": 4.0, "outcomes": {"1": [True, 10.0],
+                                                                  "2": [True, 20.0],
+                                                                  "3": [False, 0.0]}},
+        "planner-10 seed 1": {"decision_time": 2.0, "outcomes": {"1": [False, 0.0],
+                                                                  "2": [True, 30.0],
+                                                                  "3": [True, 40.0]}},
+        "agent": {"decision_time": 0.03, "outcomes": {"1": [True, 12.0], "2": [True, 24.0],
+                                                      "3": [False, 1.0]}},
+        "none": {"decision_time": 1.5, "outcomes": {"1": [False, 0.0], "2": [False, 0.0],
+                                                    "3": [False, 0.0]}},
+    }  # fmt: skip
+    v = versus_planner(rows)
+    assert set(v) == {"agent", "none"}
+    assert v["agent"]["pairs"] == 3  # task 1 with seed 0, task 2 with both seeds
+    assert v["agent"]["cost"] == pytest.approx((12 + 24 + 24) / 3)
+    assert v["agent"]["planner_cost"] == pytest.approx((10 + 20 + 30) / 3)
+    assert v["agent"]["time_ratio"] == pytest.approx(3.0 / 0.03)
+    assert v["none"] == {"pairs": 0, "cost": None, "planner_cost": None, "time_ratio": 2.0}
+    assert versus_planner({"agent": rows["agent"]}) == {}
+
+
+def test_clone_agent_rehearsed_quick_run(tmp_path):
+    """The rehearsed config's rows: the rehearsed lookahead and the planner in PyBullet only,
+    each non-planner row compared with the planner; planner rows need PyBullet."""
+    from experiments import CONFIG_DIR, clone_agent
+
+    out, runs = tmp_path / "out", tmp_path / "runs"
+    config = CONFIG_DIR / "clone_agent_rehearsed.yaml"
+    assert clone_agent.main(["--config", str(config), "--quick", "--out", str(out), "--runs",
+                             str(runs), "--no-progress"]) == 0  # fmt: skip
+    s = json.loads((out / "summary.json").read_text())
+    agents = {"shipped agent", "clone seed 0"}
+    rehearsed = {f"{a} + rehearsed lookahead 3" for a in agents}
+    assert not rehearsed & set(s["rows"])
+    assert set(s["pybullet_rows"]) == {*s["rows"], *rehearsed, "planner-1 seed 0"}
+    assert set(s["versus_planner"]) == set(s["pybullet_rows"]) - {"planner-1 seed 0"}
+    assert all(set(r["outcomes"]) == {"1"} for r in s["pybullet_rows"].values())
+    table = (out / "table.md").read_text()
+    assert "| clone seed 0 + rehearsed lookahead 3 | " in table
+    assert "cost vs the planner on the pairs both solve" in table
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(config.read_text().replace("pybullet: true", "pybullet: false"))
+    assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2
+    bad.write_text(config.read_text().replace("seeds: [0, 1, 2]}", "seeds: []}"))
+    assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2

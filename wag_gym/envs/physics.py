@@ -282,9 +282,21 @@ def make_physics(
 ) -> Physics:
     """The backend named ``name`` (``"pybullet"`` or ``"model"``).
 
+    Args:
+        name: ``"pybullet"`` or ``"model"``.
+        execution_settings: PyBullet's executor settings: None (the defaults), an
+            :class:`~wag_gym.sim.executor.ExecutionSettings` or a mapping of its fields
+            (checked with either physics, used by PyBullet's).
+        solver_settings: The inverse problem's settings (the holding torques at reset).
+        hold_time: Length [s] of the static segment that holds the grasp at reset.
+
     Raises:
-        ValueError: for another name.
+        ValueError: for another name or bad execution settings.
     """
+    if execution_settings is not None:
+        from wag_gym.sim.executor import ExecutionSettings
+
+        execution_settings = ExecutionSettings.of(execution_settings)
     if name == "model":
         return ModelPhysics()
     if name == "pybullet":

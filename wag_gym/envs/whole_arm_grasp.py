@@ -318,6 +318,10 @@ class WholeArmGraspEnv(gym.Env):
     * ``reward_scale`` and ``failure_penalty``: finite and >= 0; ``goal_tolerance``: two
       positive tolerances (position [m], angle [rad]).
     * ``render_size``: ``(width, height)``, integers in [1, 4096] px.
+    * ``execution_settings``: PyBullet's executor (:class:`~wag_gym.sim.executor.ExecutionSettings`,
+      or a mapping of its fields such as ``{"object_gain": 3.0}``: object-pose feedback within
+      each segment, the joints' references following the measured object; default None, the
+      PD tracking of the planned joints alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
@@ -357,7 +361,9 @@ class WholeArmGraspEnv(gym.Env):
       ``WholeArmGraspMismatch*-v0`` and ``WholeArmGraspDexterousMismatch*-v0`` ids (closed loop
       under mismatch); then a fixed plant (a ``PlantDraw`` as ``mismatch``),
       ``feedback="fallback"`` with ``info["fallback"]``, and :meth:`rehearsal_copy` (a nominal
-      PyBullet world for plans rehearsed before they run).
+      PyBullet world for plans rehearsed before they run). Then ``execution_settings`` also
+      takes a mapping of the executor's fields, among them ``object_gain`` (object-pose
+      feedback within a segment; default 0: unchanged behaviour).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

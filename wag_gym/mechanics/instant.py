@@ -3,6 +3,9 @@
 * :func:`joint_acceleration`: eq. 33 with constraint stabilisation and null-space damping
   (:func:`joint_acceleration_from_records` on contact records already computed), optionally
   toward a target null-space motion (:func:`null_direction`, the ``null_motion`` decision);
+* :func:`joint_motion_for_object_motion`: the same constraint rows at velocity level (eq. 15,
+  18), the joint motion that carries the mode's contacts with an object motion (the PyBullet
+  executor's object-pose feedback);
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
 * :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
@@ -42,6 +45,7 @@ from wag_gym.modes import NONE, ROLL, SLIDE
 __all__ = [
     "joint_acceleration",
     "joint_acceleration_from_records",
+    "joint_motion_for_object_motion",
     "null_direction",
     "null_sign",
     "NULL_SPEED",
@@ -162,6 +166,42 @@ def joint_acceleration_from_records(codes, C, qdd, thetad, settings, null_target
                 thdd[j] -= kn * (thetad[j] - proj[j] - null_target[j])
         ok = ok and ok2
     return thdd, ok
+
+
+@njit(cache=True, error_model="numpy")
+def joint_motion_for_object_motion(codes, C, dq):
+    """The joint motion that keeps a mode's contact rows with an object motion (eq. 15, 18).
+
+    The relative velocity of a contact row is ``v = G^T q_dot - J theta_dot`` (eq. 15; the
+    normal row's is the rate of the gap). An object motion ``dq`` (a displacement or a
+    velocity) leaves every row of the mode unchanged when the joints move by ``dtheta`` with
+    ``J_A dtheta = G_A^T dq`` (the rows of eq. 18). With at most four rows the minimum-norm
+    solution ``J_A^T (J_A J_A^T)^-1 G_A^T dq`` is returned (exact when ``J_A`` has full row
+    rank; for a redundant mode the null-space part is zero); with more rows than joints (the
+    whole-arm modes) the least-squares one ``(J_A^T J_A)^-1 J_A^T G_A^T dq``.
+
+    Args:
+        codes: Mode codes per link.
+        C: Contact records of the state (the rows of the links in contact are read).
+        dq: Object motion (x, z, angle), a displacement [m, m, rad] or a velocity.
+
+    Returns:
+        ``(dtheta, ok)``; ``ok`` is False (and ``dtheta`` zero) for a mode without contacts or
+        a singular ``J_A J_A^T`` (``J_A^T J_A``).
+    """
+    GA, JA, _, _, _ = constraint_rows(codes, C)
+    m = JA.shape[0]
+    rhs = rmatvec(GA, dq)
+    if m == 0:
+        return np.zeros(4), False
+    if m <= 4:
+        y, ok = solve_small(gram(JA), rhs)
+        dtheta = rmatvec(JA, y)
+    else:
+        dtheta, ok = solve_small(gram(JA.T.copy()), rmatvec(JA, rhs))
+    if not ok:
+        return np.zeros(4), False
+    return dtheta, True
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,6 +7,22 @@ applied joint torque is
 
 held for one step (with :class:`TorqueNoise`, a mismatched plant's actuators apply
 ``tau (1 + s_rel e_1) + s_abs e_2`` with ``e_1``, ``e_2`` standard normal per joint and step).
+
+**Object-pose feedback** (``object_gain`` ``g > 0``; default 0, the plain joint tracking above).
+The joint PD alone holds the joints on the plan while Bullet's soft contacts let the object
+creep from it: on the dexterous tier most open-loop misses end 1-4 deg off the goal angle with
+the joints on their plan. With ``g > 0`` the references follow the object instead: every step,
+with the measured object pose ``q`` and velocity ``q_dot`` and the plan's mode,
+
+    theta_plan += g dtheta(q_plan - q),   theta_dot_plan += g dtheta(q_dot_plan - q_dot),
+
+where ``dtheta(dq)`` is the joint motion that carries the mode's contacts with the object motion
+``dq`` (:func:`~wag_gym.mechanics.instant.joint_motion_for_object_motion`: ``J_A dtheta =
+G_A^T dq``, the contact rows of eq. 15/18 at the measured state). So the fingers push the object
+back toward the plan through the same contacts the plan uses, with the PD gains as the
+stiffness (``g K_p`` per unit of object error mapped to the joints). ``g = 3`` is the value the
+project uses (``experiments/object_feedback.py`` measures ``g`` in 0-4: at 4 the 1 kHz loop
+loses contact).
 Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
 link about its joint has an inertia of about ``m l^2 / 3 + I ~ 0.05 kg m^2`` (link 1 with the
 distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-55 rad/s (6-9 Hz,
@@ -25,13 +41,17 @@ touch while the plan has them free are reported as new contacts.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 import pybullet
 
 from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
+from wag_gym.mechanics.instant import joint_motion_for_object_motion
 from wag_gym.mechanics.inverse import PlanResult
+from wag_gym.modes import ContactMode
 from wag_gym.sim.scene import GraspScene
 
 __all__ = ["ExecutionSettings", "ExecutionResult", "TorqueNoise", "execute_plan"]
@@ -50,6 +70,12 @@ class ExecutionSettings:
             samples has lost its contact.
         position_tolerance: Object position error to the plan [m] beyond which execution fails.
         angle_tolerance: Object angle error to the plan [rad] beyond which execution fails.
+        object_gain: Gain ``g`` [-] of the object-pose feedback (module docstring); 0 (default)
+            tracks the planned joints alone.
+
+    Raises:
+        ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
+            a step count that is not an integer >= 1.
     """
 
     kp: float = 150.0
@@ -59,6 +85,50 @@ class ExecutionSettings:
     lost_contact_steps: int = 3
     position_tolerance: float = 0.01
     angle_tolerance: float = np.radians(5.0)
+    object_gain: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd", "object_gain"):
+            _check_number(name, getattr(self, name), positive=False)
+        for name in ("slip_threshold", "position_tolerance", "angle_tolerance"):
+            _check_number(name, getattr(self, name), positive=True)
+        for name in ("contact_every", "lost_contact_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"ExecutionSettings.{name} must be an integer >= 1, got {value!r}")
+
+    @classmethod
+    def of(cls, value) -> ExecutionSettings:
+        """Settings from None (the defaults), an :class:`ExecutionSettings` or a mapping of its
+        fields (as a config file gives them, e.g. ``{"object_gain": 3.0}``).
+
+        Raises:
+            ValueError: for another type, an unknown field or a bad value.
+        """
+        if value is None:
+            return cls()
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, Mapping):
+            unknown = sorted(set(value) - {f.name for f in fields(cls)})
+            if unknown:
+                raise ValueError(
+                    f"execution_settings has unknown fields {unknown}; expected some of "
+                    f"{[f.name for f in fields(cls)]}"
+                )
+            return cls(**value)
+        raise ValueError(
+            f"execution_settings must be None, an ExecutionSettings or a mapping of its fields, "
+            f"got {value!r}"
+        )
+
+
+def _check_number(name: str, value, positive: bool) -> None:
+    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    ok = ok and math.isfinite(value) and (value > 0 if positive else value >= 0)
+    if not ok:
+        bound = "> 0" if positive else ">= 0"
+        raise ValueError(f"ExecutionSettings.{name} must be a finite number {bound}, got {value!r}")
 
 
 @dataclass
@@ -170,10 +240,14 @@ def execute_plan(
     hand, obj, torque = scene.hand_id, scene.object_id, pybullet.TORQUE_CONTROL
     joints, obj_joints = [0, 1, 2, 3], [0, 1, 2]
     kp, kd = s.kp, s.kd
+    gain = s.object_gain
+    offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
+    codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
+    records = np.zeros((4, N_FIELDS))
     if noise is not None:  # drawn for every step up front: the loop stays plain Python
         e = noise.rng.standard_normal((max(n - 1, 0), 8))
-        gain = (1.0 + noise.relative * e[:, :4]).tolist()
-        offset = (noise.absolute * e[:, 4:]).tolist()
+        noise_gain = (1.0 + noise.relative * e[:, :4]).tolist()
+        noise_offset = (noise.absolute * e[:, 4:]).tolist()
     for j in range(n):
         i = idx[j]
         os_ = get_states(obj, obj_joints)
@@ -216,10 +290,17 @@ def execute_plan(
                 failure_time = float(plan.t[i])
         if failure is not None or j == n - 1:
             break
+        if gain > 0:
+            offset, offset_rate = _object_feedback(
+                p, codes_of[plan.modes[i]], os_, hs, plan.q[i], plan.q_dot[i], gain, records
+            )
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
-        forces = [fj[r] + kp * (rj[r] - hs[r][0]) + kd * (rdj[r] - hs[r][1]) for r in range(4)]
+        forces = [
+            fj[r] + kp * (rj[r] + offset[r] - hs[r][0]) + kd * (rdj[r] + offset_rate[r] - hs[r][1])
+            for r in range(4)
+        ]
         if noise is not None:
-            forces = [forces[r] * gain[j][r] + offset[j][r] for r in range(4)]
+            forces = [forces[r] * noise_gain[j][r] + noise_offset[j][r] for r in range(4)]
         applied.append(forces)
         motor(hand, joints, torque, forces=forces)
         sim_step()
@@ -253,3 +334,19 @@ def execute_plan(
         new_contacts=new_contacts,
         mode_mismatch=mismatch / n_samples,
     )
+
+
+def _object_feedback(p, codes, object_states, joint_states, q_plan, q_dot_plan, gain, records):
+    """The reference offsets of the object-pose feedback (module docstring) at a measured state:
+    ``g dtheta(q_plan - q)`` and ``g dtheta(q_dot_plan - q_dot)`` as lists (zero where
+    ``J_A`` is singular)."""
+    q = np.array([st[0] for st in object_states])
+    q_dot = np.array([st[1] for st in object_states])
+    th = np.array([st[0] for st in joint_states])
+    th_dot = np.array([st[1] for st in joint_states])
+    for k in range(4):
+        if codes[k]:
+            contact_kinematics(p, q, q_dot, th, th_dot, k, records[k])
+    d, _ = joint_motion_for_object_motion(codes, records, q_plan - q)
+    d_rate, _ = joint_motion_for_object_motion(codes, records, q_dot_plan - q_dot)
+    return (gain * d).tolist(), (gain * d_rate).tolist()

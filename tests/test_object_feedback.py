@@ -1,0 +1,141 @@
+"""Object-pose feedback in the PyBullet executor (``ExecutionSettings.object_gain``) and the joint
+motion it rests on (``joint_motion_for_object_motion``)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wag_gym  # noqa: F401  (registers the ids)
+from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+from wag_gym.mechanics.contact import CF_GAP, N_FIELDS, contact_kinematics
+from wag_gym.mechanics.instant import joint_motion_for_object_motion
+from wag_gym.modes import ContactMode
+from wag_gym.sim.executor import ExecutionSettings, execute_plan
+from wag_gym.task import TaskParams
+
+RNG_DQ = np.array([0.004, -0.003, 0.02])  # an object displacement: 4 mm, -3 mm, 1.1 deg
+
+
+def _records(p, q, theta) -> np.ndarray:
+    C = np.zeros((4, N_FIELDS))
+    for k in range(4):
+        contact_kinematics(p, q, np.zeros(3), theta, np.zeros(4), k, C[k])
+    return C
+
+
+@pytest.fixture(scope="module")
+def grasp():
+    env = WholeArmGraspEnv(physics="model")
+    env.reset(seed=0)
+    task = env.task
+    return task, task.packed(), np.asarray(task.q_start, float), env.grasp.theta.copy()
+
+
+@pytest.mark.parametrize("mode", ["-R-R", "-R-S", "-S-S", "RRRR", "SRSR"])
+def test_the_joint_motion_is_the_pseudo_inverse_solution(grasp, mode):
+    """Against numpy's pseudo-inverse of J_A applied to G_A^T dq: the minimum-norm solution for
+    up to four rows, least squares beyond (the whole-arm modes)."""
+    from wag_gym.mechanics.assembly import constraint_rows
+
+    _, p, q, theta = grasp
+    codes = ContactMode(mode).codes
+    C = _records(p, q, theta)
+    dtheta, ok = joint_motion_for_object_motion(codes, C, RNG_DQ)
+    GA, JA, *_ = constraint_rows(codes, C)
+    want = np.linalg.pinv(JA) @ (GA.T @ RNG_DQ)
+    assert ok and np.allclose(dtheta, want, rtol=1e-9, atol=1e-12)
+    if JA.shape[0] <= 4:  # the rows hold exactly
+        assert np.allclose(JA @ dtheta, GA.T @ RNG_DQ, atol=1e-12)
+
+
+def test_the_joint_motion_keeps_the_contact_gaps_to_first_order(grasp):
+    """Finite differences at the paper's grasp (-R-R): moving the object by eps dq alone opens
+    the distal contacts' gaps by O(eps); moving the joints by eps dtheta too leaves O(eps^2)."""
+    _, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C0 = _records(p, q, theta)
+    dtheta, ok = joint_motion_for_object_motion(codes, C0, RNG_DQ)
+    assert ok
+    for eps in (1e-2, 1e-3):
+        moved = _records(p, q + eps * RNG_DQ, theta)
+        carried = _records(p, q + eps * RNG_DQ, theta + eps * dtheta)
+        for k in (1, 3):
+            alone = abs(moved[k, CF_GAP] - C0[k, CF_GAP])
+            with_joints = abs(carried[k, CF_GAP] - C0[k, CF_GAP])
+            assert alone > 0.1 * eps * np.linalg.norm(RNG_DQ[:2])  # the object alone opens it
+            assert with_joints < 20 * eps**2 * np.linalg.norm(RNG_DQ) + 1e-12
+
+
+def test_without_contacts_there_is_no_joint_motion():
+    C = np.zeros((4, N_FIELDS))
+    dtheta, ok = joint_motion_for_object_motion(ContactMode("----").codes, C, RNG_DQ)
+    assert not ok and not dtheta.any()
+
+
+def test_a_zero_gain_is_todays_execution_bit_for_bit():
+    from wag_gym.mechanics.inverse import solve_segment
+    from wag_gym.sim.scene import GraspScene
+
+    task = TaskParams()
+    env = WholeArmGraspEnv(physics="model")
+    env.reset(seed=0)
+    plan = solve_segment(task, ContactMode("-R-R"), 0.0, 0.5, env.grasp.theta)
+    results = []
+    for settings in (None, ExecutionSettings(object_gain=0.0)):
+        with GraspScene(task) as scene:
+            scene.reset(task.q_start, env.grasp.theta)
+            results.append(execute_plan(scene, plan, settings))
+    a, b = results
+    for name in ("q", "q_dot", "theta", "theta_dot", "tau"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert a.cost == b.cost
+
+
+def test_the_feedback_executes_a_plan_the_joint_tracking_misses():
+    """Tier task 5: the shipped agent's 200-segment lookahead finds a plan in the model that the
+    joint tracking alone ends 1.9 deg off the goal angle (beyond the 1 deg tolerance); with the
+    object feedback PyBullet ends within it, at the same decisions."""
+    from agents import PRETRAINED_DIR
+    from baselines.policies import GuidedPolicy
+    from wag_gym.evaluation.harness import evaluate
+    from wag_gym.evaluation.sb3 import load_agent
+
+    agent = load_agent(PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0")
+    guided = GuidedPolicy(agent, max_evaluations=200)
+    env_id = "WholeArmGraspDexterous-v0"
+    (tracked,) = evaluate(guided, env_id, [5], physics="pybullet")
+    fed = {"execution_settings": {"object_gain": 3.0}}
+    (fedback,) = evaluate(guided, env_id, [5], physics="pybullet", env_kwargs=fed)
+    assert not tracked.success and tracked.goal_error_deg > 1.5
+    assert fedback.success and fedback.goal_error_deg < 1.0
+    assert (fedback.modes, fedback.switch_times) == (tracked.modes, tracked.switch_times)
+    assert fedback.cost == pytest.approx(tracked.cost, rel=0.1)  # the same effort, near enough
+
+
+def test_the_rehearsal_world_executes_with_the_envs_settings():
+    env = WholeArmGraspEnv(execution_settings={"object_gain": 2.0})
+    env.reset(seed=0)
+    twin = env.rehearsal_copy()
+    assert twin._physics.settings == ExecutionSettings(object_gain=2.0)
+    twin.close()
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"object_gain": -1.0}, r"object_gain must be a finite number >= 0, got -1.0"),
+        ({"object_gain": float("inf")}, r"object_gain must be a finite number >= 0, got inf"),
+        ({"object_gain": True}, r"object_gain must be a finite number >= 0, got True"),
+        ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
+        ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),
+        ({"contact_every": 2.5}, r"contact_every must be an integer >= 1, got 2.5"),
+        ({"gain": 3.0}, r"unknown fields \['gain'\]; expected some of \['kp'"),
+        (3.0, r"must be None, an ExecutionSettings or a mapping of its fields, got 3.0"),
+    ],
+)
+def test_bad_execution_settings_raise_clear_errors(bad, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make("WholeArmGraspDexterous-v0", physics="model", execution_settings=bad)
