@@ -94,9 +94,10 @@ def test_a_zero_gain_is_todays_execution_bit_for_bit():
 
 
 def test_the_feedback_executes_a_plan_the_joint_tracking_misses():
-    """Tier task 5: the shipped agent's 200-segment lookahead finds a plan in the model that the
-    joint tracking alone ends 1.9 deg off the goal angle (beyond the 1 deg tolerance); with the
-    object feedback PyBullet ends within it, at the same decisions."""
+    """Tier task 0 (train split): the shipped agent's 200-segment lookahead finds a plan in the
+    model that the joint tracking alone ends 1.25 deg off the goal angle (beyond the 1 deg
+    tolerance); with the object feedback PyBullet ends within it, at the same decisions
+    (``results/object_feedback_gain``)."""
     from agents import PRETRAINED_DIR
     from baselines.policies import GuidedPolicy
     from wag_gym.evaluation.harness import evaluate
@@ -105,13 +106,13 @@ def test_the_feedback_executes_a_plan_the_joint_tracking_misses():
     agent = load_agent(PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0")
     guided = GuidedPolicy(agent, max_evaluations=200)
     env_id = "WholeArmGraspDexterous-v0"
-    (tracked,) = evaluate(guided, env_id, [5], physics="pybullet")
+    (tracked,) = evaluate(guided, env_id, [0], physics="pybullet")
     fed = {"execution_settings": {"object_gain": 3.0}}
-    (fedback,) = evaluate(guided, env_id, [5], physics="pybullet", env_kwargs=fed)
-    assert not tracked.success and tracked.goal_error_deg > 1.5
-    assert fedback.success and fedback.goal_error_deg < 1.0
+    (fedback,) = evaluate(guided, env_id, [0], physics="pybullet", env_kwargs=fed)
+    assert not tracked.success and tracked.goal_error_deg > 1.1
+    assert fedback.success and fedback.goal_error_deg < 0.7
     assert (fedback.modes, fedback.switch_times) == (tracked.modes, tracked.switch_times)
-    assert fedback.cost == pytest.approx(tracked.cost, rel=0.1)  # the same effort, near enough
+    assert fedback.cost == pytest.approx(tracked.cost, rel=0.05)  # the same effort, near enough
 
 
 def test_the_rehearsal_world_executes_with_the_envs_settings():

@@ -20,9 +20,9 @@ where ``dtheta(dq)`` is the joint motion that carries the mode's contacts with t
 ``dq`` (:func:`~wag_gym.mechanics.instant.joint_motion_for_object_motion`: ``J_A dtheta =
 G_A^T dq``, the contact rows of eq. 15/18 at the measured state). So the fingers push the object
 back toward the plan through the same contacts the plan uses, with the PD gains as the
-stiffness (``g K_p`` per unit of object error mapped to the joints). ``g = 3`` is the value the
-project uses (``experiments/object_feedback.py`` measures ``g`` in 0-4: at 4 the 1 kHz loop
-loses contact).
+stiffness (``g K_p`` per unit of object error mapped to the joints). The project's feedback runs
+use ``g = 4``, the smallest gain with the most successes on the dexterous tier's train split
+(``experiments/configs/object_feedback_gain.yaml``, ``results/object_feedback_gain``).
 Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
 link about its joint has an inertia of about ``m l^2 / 3 + I ~ 0.05 kg m^2`` (link 1 with the
 distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-55 rad/s (6-9 Hz,
