@@ -140,3 +140,24 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
 def test_bad_execution_settings_raise_clear_errors(bad, message):
     with pytest.raises(ValueError, match=message):
         gym.make("WholeArmGraspDexterous-v0", physics="model", execution_settings=bad)
+
+
+def test_the_feedback_configs_give_every_run_valid_settings():
+    """The committed feedback configs load, and every entry's execution settings are valid with
+    the gain the train-split study picks."""
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import load_benchmark_config
+    from experiments.closed_loop import load_closed_loop_config
+
+    sections = [load_benchmark_config(CONFIG_DIR / "dexterous_feedback.yaml")]
+    closed_loop = load_closed_loop_config(CONFIG_DIR / "closed_loop_feedback.yaml")
+    sections += closed_loop["sections"].values()
+    gains = set()
+    for cfg in sections:
+        for entry in cfg["policies"]:
+            settings = {**cfg["env_kwargs"], **entry["env_kwargs"]}.get("execution_settings")
+            gains.add(ExecutionSettings.of(settings).object_gain)
+    assert gains == {0.0, 4.0}  # the nominal section's reference rows run without it
+    study = load_benchmark_config(CONFIG_DIR / "object_feedback_gain.yaml")
+    assert {ExecutionSettings.of(e["env_kwargs"].get("execution_settings")).object_gain
+            for e in study["policies"]} == {0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0}  # fmt: skip

@@ -3,5 +3,7 @@
 * ``python -m experiments.speed.inverse`` - the inverse problem (compiled kernel vs reference);
 * ``python -m experiments.speed.env`` - environment episodes per second (model and PyBullet),
   ``action_masks`` timing, PyBullet overhead against raw stepping;
-* ``python -m experiments.speed.planner`` - the paper's planner at it_max = 2 and 10.
+* ``python -m experiments.speed.planner`` - the paper's planner at it_max = 2 and 10;
+* ``python -m experiments.speed.decisions`` - decision time per task on the dexterous tier,
+  the planner at it_max = 10 against the agents alone and with a lookahead.
 """

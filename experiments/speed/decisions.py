@@ -1,0 +1,105 @@
+"""Decision time per task on the dexterous tier: the planner against the agents, on one core.
+
+    python -m experiments.speed.decisions [--tasks N] [--planner-seeds 0 1 2] [--it-max 10]
+        [--lookahead 20 200] [--agent DIR ...] [--json FILE]
+
+Issue 14's target: the best agent decides at least 100 times faster per task than the paper's
+planner at ``it_max = 10``. Both plan on the model (the agents' lookahead searches it; the
+planner plans on it at reset), so the decision time is the same with either physics, and this
+script runs the tier's held-out tasks (the first ``--tasks``, all 28 by default) with
+``physics="model"``, pinned to one core, nothing else timed. Per policy it prints the mean
+decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time) and the
+planner's mean over it. The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
+``WholeArmGraspDexterousDiscrete-v0`` agent and every ``--agent`` run directory) the agent alone
+and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from experiments.speed.planner import pin_to_one_core
+
+__all__ = ["TARGET_RATIO", "run", "main"]
+
+TARGET_RATIO = 100.0
+
+
+def _mean_decision_time(policy, tasks: list[int]) -> tuple[float, int]:
+    """Mean decision time per task [s] and successes, model physics."""
+    from wag_gym.evaluation.harness import evaluate
+
+    records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics="model")
+    return float(np.mean([r.decision_time for r in records])), sum(r.success for r in records)
+
+
+def run(
+    n_tasks: int | None = None,
+    planner_seeds: tuple[int, ...] = (0, 1, 2),
+    it_max: int = 10,
+    lookahead: tuple[int, ...] = (20, 200),
+    agents: tuple[str, ...] = (),
+) -> dict:
+    """Time every policy on the held-out tier tasks; returns ``{label: {time, success}}`` and the
+    planner's mean time over each policy's (``ratio``)."""
+    from agents import PRETRAINED_DIR
+    from baselines.policies import GuidedPolicy, make_policy
+    from wag_gym.envs.task_family import dexterous_split
+    from wag_gym.evaluation.sb3 import load_agent
+
+    tasks = list(dexterous_split("held_out"))[:n_tasks]
+    rows: dict[str, dict] = {}
+
+    def measure(label: str, policy) -> None:
+        seconds, success = _mean_decision_time(policy, tasks)
+        rows[label] = {"time": seconds, "success": success}
+        print(f"{label:40s} {1e3 * seconds:9.1f} ms per task, {success}/{len(tasks)} in the model",
+              flush=True)  # fmt: skip
+
+    measure("warm-up (fixed-4)", make_policy("fixed", n_segments=4))  # numba caches, first env
+    for seed in planner_seeds:
+        measure(f"planner-{it_max} seed {seed}", make_policy("planner", it_max=it_max, seed=seed))
+    runs = [("shipped agent", PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0")]
+    runs += [(str(path), Path(path)) for path in agents]
+    for name, path in runs:
+        agent = load_agent(path, name=name)
+        measure(name, agent)
+        for budget in lookahead:
+            measure(f"{name} + lookahead {budget}", GuidedPolicy(agent, max_evaluations=budget))
+    planner = float(np.mean([rows[f"planner-{it_max} seed {s}"]["time"] for s in planner_seeds]))
+    for row in rows.values():
+        row["ratio"] = planner / max(row["time"], 1e-9)
+    return {"tasks": tasks, "planner_time": planner, "rows": rows}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line; prints the ratios and whether each agent row meets the 100x target."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", type=int, default=None, help="the first N held-out tasks")
+    parser.add_argument("--planner-seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--it-max", type=int, default=10)
+    parser.add_argument("--lookahead", type=int, nargs="*", default=[20, 200])
+    parser.add_argument("--agent", action="append", default=[], help="an agent run directory")
+    parser.add_argument("--json", help="write the figures to this file")
+    args = parser.parse_args(argv)
+    print(f"pinned to core {pin_to_one_core()}", flush=True)
+    out = run(args.tasks, tuple(args.planner_seeds), args.it_max, tuple(args.lookahead),
+              tuple(args.agent))  # fmt: skip
+    print(f"planner-{args.it_max}: {out['planner_time']:.3f} s per task (mean over its seeds)")
+    for label, row in out["rows"].items():
+        if label.startswith(("planner-", "warm-up")):
+            continue
+        verdict = "met" if row["ratio"] >= TARGET_RATIO else "missed"
+        print(f"{label:40s} {row['ratio']:8.0f}x below the planner: {verdict}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
