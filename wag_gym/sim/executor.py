@@ -8,6 +8,14 @@ applied joint torque is
 held for one step (with :class:`TorqueNoise`, a mismatched plant's actuators apply
 ``tau (1 + s_rel e_1) + s_abs e_2`` with ``e_1``, ``e_2`` standard normal per joint and step).
 
+Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
+link about its joint has an inertia of about ``m l^2 / 3 + I ~ 0.05 kg m^2`` (link 1 with the
+distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-55 rad/s (6-9 Hz,
+well above the plan's motion, well below the 1 kHz step: ``omega dt ~ 0.05``) and ``K_d`` a
+damping ratio of ~0.7-1. The feedforward does the work; the PD terms only absorb the mismatch
+between the rigid model and Bullet's soft, iterative contacts, so they add little to the
+torque cost (measured by ``tests/test_scene.py`` and ``python -m experiments.speed.env``).
+
 **Object-pose feedback** (``object_gain`` ``g > 0``; default 0, the plain joint tracking above).
 The joint PD alone holds the joints on the plan while Bullet's soft contacts let the object
 creep from it: on the dexterous tier most open-loop misses end 1-4 deg off the goal angle with
@@ -23,13 +31,6 @@ back toward the plan through the same contacts the plan uses, with the PD gains 
 stiffness (``g K_p`` per unit of object error mapped to the joints). The project's feedback runs
 use ``g = 4``, the smallest gain with the most successes on the dexterous tier's train split
 (``experiments/configs/object_feedback_gain.yaml``, ``results/object_feedback_gain``).
-Gains (defaults ``K_p = 150 N m/rad``, ``K_d = 3 N m s/rad``): a finger
-link about its joint has an inertia of about ``m l^2 / 3 + I ~ 0.05 kg m^2`` (link 1 with the
-distal link folded on: up to ~0.1), so ``K_p`` gives a natural frequency of 40-55 rad/s (6-9 Hz,
-well above the plan's motion, well below the 1 kHz step: ``omega dt ~ 0.05``) and ``K_d`` a
-damping ratio of ~0.7-1. The feedforward does the work; the PD terms only absorb the mismatch
-between the rigid model and Bullet's soft, iterative contacts, so they add little to the
-torque cost (measured by ``tests/test_scene.py`` and ``python -m experiments.speed.env``).
 
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
