@@ -28,7 +28,6 @@ sections:
     policies:
       - {name: fixed-4, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: open}}
       - {name: planner-10, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open}}
-      - {name: planner-10-fallback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
       - {name: agent + lookahead 20, kind: agent, params: {pretrained: WholeArmGraspDexterousDiscrete-v0, lookahead: 20}, env_kwargs: {feedback: open}}
       - {name: clone 0 + lookahead 20, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 20}, env_kwargs: {feedback: open}}
