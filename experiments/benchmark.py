@@ -512,27 +512,26 @@ def summary_table(cfg: dict, records: dict) -> tuple[list[dict], dict]:
 
 
 def describe_entry(entry: dict) -> str:
-    """What a policy entry is; for an agent: algorithm, training env id, seed and steps."""
+    """What a policy entry is; for an agent: algorithm, training env id, seed and steps (or its
+    imitation data); then the entry's own env arguments, if any."""
     from wag_gym.evaluation.sb3 import read_run_config
 
     if entry["kind"] == "agent":
         c = read_run_config(entry["params"]["run"])
-        return (
-            f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, "
-            f"{c['num_timesteps']} steps"
-            + (
-                f", with a lookahead of {entry['params']['lookahead']} model segments"
-                + (" rehearsed in PyBullet" if entry["params"].get("rehearse") else "")
-                if "lookahead" in entry["params"]
-                else ""
-            )
+        taught = c.get("imitation")
+        how = (
+            f"behaviour-cloned on {taught['decisions']} decisions (`{taught['config']}`)"
+            if taught
+            else f"{c.get('num_timesteps', c.get('timesteps'))} steps"
         )
-    return (
-        entry["kind"]
-        + (f" {entry['params']}" if entry["params"] else "")
-        + (f", seeds {entry['seeds']}" if entry["seeds"] is not None else "")
-        + (f", env {entry['env_kwargs']}" if entry.get("env_kwargs") else "")
-    )
+        text = f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, {how}"
+        if "lookahead" in entry["params"]:
+            text += f", with a lookahead of {entry['params']['lookahead']} model segments"
+            text += " rehearsed in PyBullet" if entry["params"].get("rehearse") else ""
+    else:
+        text = entry["kind"] + (f" {entry['params']}" if entry["params"] else "")
+        text += f", seeds {entry['seeds']}" if entry["seeds"] is not None else ""
+    return text + (f", env {entry['env_kwargs']}" if entry.get("env_kwargs") else "")
 
 
 def sweep_text(sweep: dict) -> str:
