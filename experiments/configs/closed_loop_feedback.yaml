@@ -13,7 +13,7 @@
 #
 # Agents: the shipped agent with a 20-segment lookahead and the clones of plans PyBullet executes
 # (runs/clone_agent_rehearsed, made by python -m experiments.clone_agent --config
-# experiments/configs/clone_agent_rehearsed.yaml) with 20 segments. They plan on the model at
+# experiments/configs/clone_agent_rehearsed.yaml) with 20 and 200 segments. They plan on the model at
 # reset and replay open loop, as the planner's open-loop row does.
 
 sections:
@@ -33,6 +33,9 @@ sections:
       - {name: clone 0 + lookahead 20, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 20}, env_kwargs: {feedback: open}}
       - {name: clone 1 + lookahead 20, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 20}, env_kwargs: {feedback: open}}
       - {name: clone 2 + lookahead 20, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 20}, env_kwargs: {feedback: open}}
+      - {name: clone 0 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200}, env_kwargs: {feedback: open}}
+      - {name: clone 1 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200}, env_kwargs: {feedback: open}}
+      - {name: clone 2 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200}, env_kwargs: {feedback: open}}
     reference: planner-10
   nominal:
     title: Without mismatch (the default task), the joint tracking alone against the object feedback
