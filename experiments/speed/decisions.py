@@ -97,6 +97,11 @@ def main(argv: list[str] | None = None) -> int:
         verdict = "met" if row["ratio"] >= TARGET_RATIO else "missed"
         print(f"{label:40s} {row['ratio']:8.0f}x below the planner: {verdict}")
     if args.json:
+        from experiments.provenance import machine_info, utc_now
+
+        command = " ".join(["python -m experiments.speed.decisions", *(argv or sys.argv[1:])])
+        out = {"command": command, "machine": machine_info(), "finished": utc_now(), **out}
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     return 0
 
