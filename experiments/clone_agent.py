@@ -53,7 +53,7 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["demonstration_unit", "run", "main"]
+__all__ = ["demonstration_unit", "versus_planner", "run", "main"]
 
 DEFAULT_CONFIG = CONFIG_DIR / "clone_agent.yaml"
 CONFIG_KEYS = (

@@ -319,7 +319,7 @@ class WholeArmGraspEnv(gym.Env):
       positive tolerances (position [m], angle [rad]).
     * ``render_size``: ``(width, height)``, integers in [1, 4096] px.
     * ``execution_settings``: PyBullet's executor (:class:`~wag_gym.sim.executor.ExecutionSettings`,
-      or a mapping of its fields such as ``{"object_gain": 3.0}``: object-pose feedback within
+      or a mapping of its fields such as ``{"object_gain": 4.0}``: object-pose feedback within
       each segment, the joints' references following the measured object; default None, the
       PD tracking of the planned joints alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or

@@ -101,7 +101,7 @@ class ExecutionSettings:
     @classmethod
     def of(cls, value) -> ExecutionSettings:
         """Settings from None (the defaults), an :class:`ExecutionSettings` or a mapping of its
-        fields (as a config file gives them, e.g. ``{"object_gain": 3.0}``).
+        fields (as a config file gives them, e.g. ``{"object_gain": 4.0}``).
 
         Raises:
             ValueError: for another type, an unknown field or a bad value.
