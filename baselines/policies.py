@@ -715,6 +715,10 @@ class GuidedPolicy(_ReplayPolicy):
     segments are solved; the plan is then replayed. A budget of the plan's length is the agent
     alone when its own plan succeeds. Without a plan within the budget the agent acts alone.
 
+    With ``top_k``, only the agent's ``top_k`` most probable actions are tried at each decision
+    state: a beam over the agent's choices, so that the budget goes deeper into the agent's
+    likelier plans instead of across its unlikely actions near the top of the tree.
+
     With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
     PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
     :class:`ExhaustivePolicy`'s ``rehearse``): a model plan that PyBullet does not execute is
@@ -728,6 +732,8 @@ class GuidedPolicy(_ReplayPolicy):
         first_found: Replay the first plan found; else the cheapest found within the budget
             (branch and bound over the agent's actions).
         rehearse: Keep only plans that PyBullet executes to the goal in a nominal world.
+        top_k: Actions tried per decision state, the most probable first (None: every allowed
+            action; 1: the agent's own plan only).
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
@@ -735,7 +741,12 @@ class GuidedPolicy(_ReplayPolicy):
     """
 
     def __init__(
-        self, agent, max_evaluations: int = 20, first_found: bool = True, rehearse: bool = False
+        self,
+        agent,
+        max_evaluations: int = 20,
+        first_found: bool = True,
+        rehearse: bool = False,
+        top_k: int | None = None,
     ) -> None:
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
@@ -750,9 +761,11 @@ class GuidedPolicy(_ReplayPolicy):
         self.max_evaluations = _check_int("max_evaluations", max_evaluations, 1)
         self.first_found = bool(first_found)
         self.rehearse = bool(rehearse)
+        self.top_k = None if top_k is None else _check_int("top_k", top_k, 1)
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
-        self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}"
+        beam = "" if self.top_k is None else f" (top {self.top_k})"
+        self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}{beam}"
         self.result = None
 
     def reset(self, env) -> None:
@@ -764,7 +777,7 @@ class GuidedPolicy(_ReplayPolicy):
                 env,
                 max_evaluations=self.max_evaluations,
                 first_found=self.first_found,
-                ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin),
+                ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin)[: self.top_k],
                 verify=rehearsal,
             )
         self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0

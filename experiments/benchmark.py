@@ -235,6 +235,7 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         if e["kind"] == "agent":
             lookahead = params.pop("lookahead", None)
             rehearse = params.pop("rehearse", None)
+            top_k = params.pop("top_k", None)
             params = {"run": str(_agent_run(params, pretrained_dir, where))}
             if lookahead is not None:
                 if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
@@ -250,6 +251,15 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
                         f"lookahead; got rehearse={rehearse!r}, lookahead={lookahead!r}"
                     )
                 params["rehearse"] = rehearse
+            if top_k is not None:
+                if isinstance(top_k, bool) or not isinstance(top_k, int) or top_k < 1:
+                    raise UsageError(
+                        f"{where}: top_k of {name!r} must be an integer >= 1 beside a lookahead, "
+                        f"got {top_k!r}"
+                    )
+                if lookahead is None:
+                    raise UsageError(f"{where}: top_k of {name!r} needs a lookahead")
+                params["top_k"] = top_k
         env_kwargs = e.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
@@ -273,8 +283,8 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
 
 def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
     """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}`` (its
-    optional ``lookahead`` and ``rehearse`` of :class:`baselines.policies.GuidedPolicy` taken
-    off)."""
+    optional ``lookahead``, ``rehearse`` and ``top_k`` of
+    :class:`baselines.policies.GuidedPolicy` taken off)."""
     from agents import PRETRAINED_DIR
     from wag_gym.evaluation.config import UsageError
 
@@ -284,7 +294,7 @@ def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
         return Path(params["run"])
     raise UsageError(
         f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}, and optionally "
-        f"lookahead: N and rehearse: true; got {sorted(params)}"
+        f"lookahead: N, rehearse: true and top_k: K; got {sorted(params)}"
     )
 
 
@@ -301,6 +311,7 @@ def _policy(entry: dict, seed: int | None):
             agent,
             max_evaluations=entry["params"]["lookahead"],
             rehearse=entry["params"].get("rehearse", False),
+            top_k=entry["params"].get("top_k"),
         )
         guided.name = entry["name"]
         return guided
@@ -528,6 +539,8 @@ def describe_entry(entry: dict) -> str:
         if "lookahead" in entry["params"]:
             text += f", with a lookahead of {entry['params']['lookahead']} model segments"
             text += " rehearsed in PyBullet" if entry["params"].get("rehearse") else ""
+            if entry["params"].get("top_k") is not None:
+                text += f", the agent's top {entry['params']['top_k']} actions per decision"
     else:
         text = entry["kind"] + (f" {entry['params']}" if entry["params"] else "")
         text += f", seeds {entry['seeds']}" if entry["seeds"] is not None else ""
