@@ -111,6 +111,26 @@ def test_without_a_plan_in_the_budget_the_agent_acts_alone(shipped):
     assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
 
 
+def test_a_beam_of_one_is_the_agent_and_a_wider_one_keeps_to_its_top_actions(shipped):
+    """top_k=1 searches the agent's own plan only: on task 48, which the agent misses, nothing is
+    found and the agent acts alone. With top_k=5 the search finds a plan in 53 evaluations, and
+    every replayed action is among the agent's five most probable at its state."""
+    alone = evaluate(shipped, ENV, [48], physics="model")[0]
+    one = GuidedPolicy(shipped, max_evaluations=100, top_k=1)
+    (record,) = evaluate(one, ENV, [48], physics="model")
+    assert not one.result.found and one.result.complete and one.name.endswith("(top 1)")
+    assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
+    beam = GuidedPolicy(shipped, max_evaluations=400, top_k=5)
+    (record,) = evaluate(beam, ENV, [48], physics="model")
+    assert record.success and beam.result.found and beam.n_evaluations == 53
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 48})
+    for action in beam.result.actions:
+        assert any(_same(action, r) for r in shipped.action_ranking(obs, env)[:5])
+        obs, _, terminated, _, info = env.step(action)
+    assert terminated and info["is_success"]
+
+
 def test_the_rehearsed_lookahead_replays_only_plans_pybullet_executes(shipped):
     """Task 4: the agent's own plan passes its one rehearsal and is replayed, to the goal in
     PyBullet. Task 5: every plan the 200-segment search finds in the model fails in PyBullet
@@ -144,6 +164,8 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, first_found="no")
     with pytest.raises(ValueError, match="rehearse must be True or False, got 1"):
         GuidedPolicy(shipped, rehearse=1)
+    with pytest.raises(ValueError, match="top_k must be an integer >= 1, got 0"):
+        GuidedPolicy(shipped, top_k=0)
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -170,6 +192,15 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
     (e,) = load_benchmark_config(config)["policies"]
     assert _policy(e, None).rehearse
     assert describe_entry(e).endswith("lookahead of 30 model segments rehearsed in PyBullet")
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30, top_k: 3}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    assert _policy(e, None).top_k == 3
+    assert describe_entry(e).endswith("model segments, the agent's top 3 actions per decision")
+    for bad, message in (("lookahead: 30, top_k: 0", "top_k of 'guided' must be an integer"),
+                         ("top_k: 3", "top_k of 'guided' needs a lookahead")):  # fmt: skip
+        config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
+        with pytest.raises(ValueError, match=message):
+            load_benchmark_config(config)
     for bad in ("lookahead: 30, rehearse: 1", "rehearse: true"):
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
         with pytest.raises(ValueError, match="rehearse of 'guided' must be true or false, beside"):

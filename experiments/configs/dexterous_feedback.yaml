@@ -42,6 +42,14 @@ policies:
   - {name: clone 0 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200}}
   - {name: clone 1 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200}}
   - {name: clone 2 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200}}
+  # the lookahead as a beam over the agent's most probable actions (GuidedPolicy top_k), the
+  # top_k per budget that experiments/configs/lookahead_beam.yaml picks on the train split
+  - {name: clone 0 + lookahead 20 top 2, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 20, top_k: 2}}
+  - {name: clone 1 + lookahead 20 top 2, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 20, top_k: 2}}
+  - {name: clone 2 + lookahead 20 top 2, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 20, top_k: 2}}
+  - {name: clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5}}
+  - {name: clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5}}
+  - {name: clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200, top_k: 5}}
 
 reference: exhaustive
 
