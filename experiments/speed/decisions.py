@@ -1,7 +1,7 @@
 """Decision time per task on the dexterous tier: the planner against the agents, on one core.
 
     python -m experiments.speed.decisions [--tasks N] [--planner-seeds 0 1 2] [--it-max 10]
-        [--lookahead 20 200] [--agent DIR ...] [--json FILE]
+        [--lookahead 20 200] [--beam 20:2 200:5] [--agent DIR ...] [--json FILE]
 
 Issue 14's target: the best agent decides at least 100 times faster per task than the paper's
 planner at ``it_max = 10``. Both plan on the model (the agents' lookahead searches it; the
@@ -11,7 +11,8 @@ script runs the tier's held-out tasks (the first ``--tasks``, all 28 by default)
 decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time) and the
 planner's mean over it. The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
 ``WholeArmGraspDexterousDiscrete-v0`` agent and every ``--agent`` run directory) the agent alone
-and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`).
+and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), and with each
+``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ def run(
     it_max: int = 10,
     lookahead: tuple[int, ...] = (20, 200),
     agents: tuple[str, ...] = (),
+    beams: tuple[tuple[int, int], ...] = (),
 ) -> dict:
     """Time every policy on the held-out tier tasks; returns ``{label: {time, success}}`` and the
     planner's mean time over each policy's (``ratio``)."""
@@ -71,6 +73,9 @@ def run(
         measure(name, agent)
         for budget in lookahead:
             measure(f"{name} + lookahead {budget}", GuidedPolicy(agent, max_evaluations=budget))
+        for budget, k in beams:
+            beam = GuidedPolicy(agent, max_evaluations=budget, top_k=k)
+            measure(f"{name} + lookahead {budget} (top {k})", beam)
     planner = float(np.mean([rows[f"planner-{it_max} seed {s}"]["time"] for s in planner_seeds]))
     for row in rows.values():
         row["ratio"] = planner / max(row["time"], 1e-9)
@@ -84,12 +89,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--planner-seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--it-max", type=int, default=10)
     parser.add_argument("--lookahead", type=int, nargs="*", default=[20, 200])
+    parser.add_argument("--beam", nargs="*", default=[], metavar="BUDGET:K",
+                        help="a lookahead over the agent's K most probable actions")  # fmt: skip
     parser.add_argument("--agent", action="append", default=[], help="an agent run directory")
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args(argv)
+    try:
+        beams = tuple(tuple(int(v) for v in b.split(":")) for b in args.beam)
+        if any(len(b) != 2 or min(b) < 1 for b in beams):
+            raise ValueError
+    except ValueError:
+        parser.error(f"--beam takes BUDGET:K pairs of integers >= 1, got {args.beam}")
     print(f"pinned to core {pin_to_one_core()}", flush=True)
     out = run(args.tasks, tuple(args.planner_seeds), args.it_max, tuple(args.lookahead),
-              tuple(args.agent))  # fmt: skip
+              tuple(args.agent), beams)  # fmt: skip
     print(f"planner-{args.it_max}: {out['planner_time']:.3f} s per task (mean over its seeds)")
     for label, row in out["rows"].items():
         if label.startswith(("planner-", "warm-up")):
