@@ -36,6 +36,10 @@ sections:
       - {name: clone 0 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200}, env_kwargs: {feedback: open}}
       - {name: clone 1 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200}, env_kwargs: {feedback: open}}
       - {name: clone 2 + lookahead 200, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200}, env_kwargs: {feedback: open}}
+      # the beam over each clone's 5 most probable actions (experiments/configs/lookahead_beam.yaml)
+      - {name: clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
     reference: planner-10
   nominal:
     title: Without mismatch (the default task), the joint tracking alone against the object feedback
