@@ -15,7 +15,7 @@ from wag_gym.modes import ContactMode
 from wag_gym.sim.executor import ExecutionSettings, execute_plan
 from wag_gym.task import TaskParams
 
-RNG_DQ = np.array([0.004, -0.003, 0.02])  # an object displacement: 4 mm, -3 mm, 1.1 deg
+OBJECT_MOTION = np.array([0.004, -0.003, 0.02])  # an object displacement: 4 mm, -3 mm, 1.1 deg
 
 
 def _records(p, q, theta) -> np.ndarray:
@@ -42,12 +42,12 @@ def test_the_joint_motion_is_the_pseudo_inverse_solution(grasp, mode):
     _, p, q, theta = grasp
     codes = ContactMode(mode).codes
     C = _records(p, q, theta)
-    dtheta, ok = joint_motion_for_object_motion(codes, C, RNG_DQ)
+    dtheta, ok = joint_motion_for_object_motion(codes, C, OBJECT_MOTION)
     GA, JA, *_ = constraint_rows(codes, C)
-    want = np.linalg.pinv(JA) @ (GA.T @ RNG_DQ)
+    want = np.linalg.pinv(JA) @ (GA.T @ OBJECT_MOTION)
     assert ok and np.allclose(dtheta, want, rtol=1e-9, atol=1e-12)
     if JA.shape[0] <= 4:  # the rows hold exactly
-        assert np.allclose(JA @ dtheta, GA.T @ RNG_DQ, atol=1e-12)
+        assert np.allclose(JA @ dtheta, GA.T @ OBJECT_MOTION, atol=1e-12)
 
 
 def test_the_joint_motion_keeps_the_contact_gaps_to_first_order(grasp):
@@ -56,21 +56,21 @@ def test_the_joint_motion_keeps_the_contact_gaps_to_first_order(grasp):
     _, p, q, theta = grasp
     codes = ContactMode("-R-R").codes
     C0 = _records(p, q, theta)
-    dtheta, ok = joint_motion_for_object_motion(codes, C0, RNG_DQ)
+    dtheta, ok = joint_motion_for_object_motion(codes, C0, OBJECT_MOTION)
     assert ok
     for eps in (1e-2, 1e-3):
-        moved = _records(p, q + eps * RNG_DQ, theta)
-        carried = _records(p, q + eps * RNG_DQ, theta + eps * dtheta)
+        moved = _records(p, q + eps * OBJECT_MOTION, theta)
+        carried = _records(p, q + eps * OBJECT_MOTION, theta + eps * dtheta)
         for k in (1, 3):
             alone = abs(moved[k, CF_GAP] - C0[k, CF_GAP])
             with_joints = abs(carried[k, CF_GAP] - C0[k, CF_GAP])
-            assert alone > 0.1 * eps * np.linalg.norm(RNG_DQ[:2])  # the object alone opens it
-            assert with_joints < 20 * eps**2 * np.linalg.norm(RNG_DQ) + 1e-12
+            assert alone > 0.1 * eps * np.linalg.norm(OBJECT_MOTION[:2])
+            assert with_joints < 20 * eps**2 * np.linalg.norm(OBJECT_MOTION) + 1e-12
 
 
 def test_without_contacts_there_is_no_joint_motion():
     C = np.zeros((4, N_FIELDS))
-    dtheta, ok = joint_motion_for_object_motion(ContactMode("----").codes, C, RNG_DQ)
+    dtheta, ok = joint_motion_for_object_motion(ContactMode("----").codes, C, OBJECT_MOTION)
     assert not ok and not dtheta.any()
 
 
