@@ -4,8 +4,9 @@
   (:func:`joint_acceleration_from_records` on contact records already computed), optionally
   toward a target null-space motion (:func:`null_direction`, the ``null_motion`` decision);
 * :func:`joint_motion_for_object_motion`: the same constraint rows at velocity level (eq. 15,
-  18), the joint motion that carries the mode's contacts with an object motion (the PyBullet
-  executor's object-pose feedback);
+  18), the joint motion that carries the mode's contacts with an object motion, and
+  :func:`object_feedback_motion`, both errors of the PyBullet executor's object-pose feedback
+  at one measured state;
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
 * :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
@@ -46,6 +47,7 @@ __all__ = [
     "joint_acceleration",
     "joint_acceleration_from_records",
     "joint_motion_for_object_motion",
+    "object_feedback_motion",
     "null_direction",
     "null_sign",
     "NULL_SPEED",
@@ -202,6 +204,30 @@ def joint_motion_for_object_motion(codes, C, dq):
     if not ok:
         return np.zeros(4), False
     return dtheta, True
+
+
+@njit(cache=True, error_model="numpy")
+def object_feedback_motion(p, codes, q, qd, theta, thetad, dq, dqd, C):
+    """:func:`joint_motion_for_object_motion` of a pose error ``dq`` and a velocity error
+    ``dqd`` at one measured state, its contact records filled once (the executor's object-pose
+    feedback, one compiled call per physics step).
+
+    Args:
+        p: Packed task parameters.
+        codes: Mode codes per link.
+        q, qd, theta, thetad: The measured object pose and velocity, joint angles and velocities.
+        dq, dqd: The object's pose and velocity errors (plan minus measured).
+        C: Contact records to fill for the links in contact, shape (4, N_FIELDS).
+
+    Returns:
+        ``(dtheta, dtheta_dot)``, zero where ``J_A`` is singular.
+    """
+    for k in range(4):
+        if codes[k] != NONE:
+            contact_kinematics(p, q, qd, theta, thetad, k, C[k])
+    dtheta, _ = joint_motion_for_object_motion(codes, C, dq)
+    dtheta_dot, _ = joint_motion_for_object_motion(codes, C, dqd)
+    return dtheta, dtheta_dot
 
 
 @njit(cache=True, error_model="numpy")

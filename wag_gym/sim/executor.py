@@ -50,7 +50,7 @@ import numpy as np
 import pybullet
 
 from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
-from wag_gym.mechanics.instant import joint_motion_for_object_motion
+from wag_gym.mechanics.instant import object_feedback_motion
 from wag_gym.mechanics.inverse import PlanResult
 from wag_gym.modes import ContactMode
 from wag_gym.sim.scene import GraspScene
@@ -345,9 +345,7 @@ def _object_feedback(p, codes, object_states, joint_states, q_plan, q_dot_plan, 
     q_dot = np.array([st[1] for st in object_states])
     th = np.array([st[0] for st in joint_states])
     th_dot = np.array([st[1] for st in joint_states])
-    for k in range(4):
-        if codes[k]:
-            contact_kinematics(p, q, q_dot, th, th_dot, k, records[k])
-    d, _ = joint_motion_for_object_motion(codes, records, q_plan - q)
-    d_rate, _ = joint_motion_for_object_motion(codes, records, q_dot_plan - q_dot)
+    d, d_rate = object_feedback_motion(
+        p, codes, q, q_dot, th, th_dot, q_plan - q, q_dot_plan - q_dot, records
+    )
     return (gain * d).tolist(), (gain * d_rate).tolist()
