@@ -722,8 +722,8 @@ class GuidedPolicy(_ReplayPolicy):
     With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
     PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
     :class:`ExhaustivePolicy`'s ``rehearse``): a model plan that PyBullet does not execute is
-    dropped and the search goes on. Each rehearsal replays a whole episode in PyBullet (about
-    0.1-0.3 s on the tier), so the decision time grows with the plans rejected.
+    dropped and the search goes on. Each rehearsal replays a whole episode in PyBullet, so the
+    decision time grows with the plans rejected.
 
     Args:
         agent: A policy with ``action_ranking(obs, env)`` (a deterministic discrete
