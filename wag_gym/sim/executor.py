@@ -18,9 +18,11 @@ torque cost (measured by ``tests/test_scene.py`` and ``python -m experiments.spe
 
 **Object-pose feedback** (``object_gain`` ``g > 0``; default 0, the plain joint tracking above).
 The joint PD alone holds the joints on the plan while Bullet's soft contacts let the object
-creep from it: on the dexterous tier most open-loop misses end 1-4 deg off the goal angle with
-the joints on their plan. With ``g > 0`` the references follow the object instead: every step,
-with the measured object pose ``q`` and velocity ``q_dot`` and the plan's mode,
+creep from it: on the dexterous tier's train split, 5 of the 11 PyBullet failures of the joint
+tracking alone end 1.3-4.2 deg off the goal angle (the tolerance is 1 deg) and the others drift
+or lose a contact (``results/object_feedback_gain``, g = 0). With ``g > 0`` the references
+follow the object instead: every step, with the measured object pose ``q`` and velocity
+``q_dot`` and the plan's mode,
 
     theta_plan += g dtheta(q_plan - q),   theta_dot_plan += g dtheta(q_dot_plan - q_dot),
 
