@@ -719,6 +719,12 @@ class GuidedPolicy(_ReplayPolicy):
     state: a beam over the agent's choices, so that the budget goes deeper into the agent's
     likelier plans instead of across its unlikely actions near the top of the tree.
 
+    With ``replan``, the search runs again at every decision, from the env's current state, and
+    only the first action of its plan is taken: receding horizon. In closed loop
+    (``feedback="closed"`` or ``"fallback"``) that state is the one PyBullet measured, so each
+    decision answers what the world did, as :class:`RecedingHorizonPolicy` does with the
+    planner; ``max_evaluations`` is then the budget of each decision's search.
+
     With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
     PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
     :class:`ExhaustivePolicy`'s ``rehearse``): a model plan that PyBullet does not execute is
@@ -734,9 +740,11 @@ class GuidedPolicy(_ReplayPolicy):
         rehearse: Keep only plans that PyBullet executes to the goal in a nominal world.
         top_k: Actions tried per decision state, the most probable first (None: every allowed
             action; 1: the agent's own plan only).
+        replan: Search again from the current state at every decision (receding horizon).
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
+        results: With ``replan``, every decision's plan of the episode.
         n_rehearsals: PyBullet rehearsals of the last reset (0 without ``rehearse``).
     """
 
@@ -747,6 +755,7 @@ class GuidedPolicy(_ReplayPolicy):
         first_found: bool = True,
         rehearse: bool = False,
         top_k: int | None = None,
+        replan: bool = False,
     ) -> None:
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
@@ -754,26 +763,35 @@ class GuidedPolicy(_ReplayPolicy):
                 f"GuidedPolicy needs an agent with action_ranking(obs, env), got "
                 f"{type(agent).__name__}"
             )
-        for key, value in (("first_found", first_found), ("rehearse", rehearse)):
+        flags = (("first_found", first_found), ("rehearse", rehearse), ("replan", replan))
+        for key, value in flags:
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{key} must be True or False, got {value!r}")
+        if rehearse and replan:
+            raise ValueError(
+                "rehearse and replan exclude each other: a rehearsal replays a whole plan from "
+                "the episode's start, a re-plan starts from the current state"
+            )
         self.agent = agent
         self.max_evaluations = _check_int("max_evaluations", max_evaluations, 1)
         self.first_found = bool(first_found)
         self.rehearse = bool(rehearse)
+        self.replan = bool(replan)
         self.top_k = None if top_k is None else _check_int("top_k", top_k, 1)
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
         beam = "" if self.top_k is None else f" (top {self.top_k})"
+        beam += ", re-planned" if self.replan else ""
         self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}{beam}"
         self.result = None
+        self.results: list = []
 
-    def reset(self, env) -> None:
+    def _search(self, env):
+        """The agent-guided search from ``env``'s current state (a DecisionPlan)."""
         from baselines.search import Rehearsal, decision_search
 
-        self.agent.reset(env)
         with Rehearsal(env) if self.rehearse else contextlib.nullcontext() as rehearsal:
-            self.result = decision_search(
+            result = decision_search(
                 env,
                 max_evaluations=self.max_evaluations,
                 first_found=self.first_found,
@@ -781,11 +799,29 @@ class GuidedPolicy(_ReplayPolicy):
                 verify=rehearsal,
             )
         self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
-        self._set_actions(self.result.actions)
-        self.n_evaluations = self.result.n_evaluations
-        self.planned_cost = self.result.cost if self.result.found else None
+        return result
+
+    def reset(self, env) -> None:
+        self.agent.reset(env)
+        self.results = []
+        self.n_evaluations = 0
+        self.planned_cost = None
+        if not self.replan:
+            self.result = self._search(env)
+            self._set_actions(self.result.actions)
+            self.n_evaluations = self.result.n_evaluations
+            self.planned_cost = self.result.cost if self.result.found else None
 
     def act(self, obs: np.ndarray, env) -> NativeAction:
+        if self.replan:
+            self.result = self._search(env)
+            self.results.append(self.result)
+            self.n_evaluations += self.result.n_evaluations
+            if self.result.found:
+                if self.planned_cost is None:
+                    self.planned_cost = self.result.cost  # what the first plan expected
+                return self.result.actions[0]
+            return self.agent.act(obs, env)
         if self.result.found:
             return super().act(obs, env)
         return self.agent.act(obs, env)

@@ -57,6 +57,7 @@ from wag_gym.cli import ArgumentParser
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "GUIDED_OPTIONS",
     "TABLE_COLUMNS",
     "CONFIG_KEYS",
     "load_benchmark_config",
@@ -72,6 +73,10 @@ __all__ = [
 ]
 
 DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
+
+#: Options of an ``agent`` entry beside its ``lookahead``: the keyword arguments of
+#: :class:`baselines.policies.GuidedPolicy` (``top_k`` an integer, the others true or false).
+GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found")
 
 #: Keys of a benchmark config.
 CONFIG_KEYS = (
@@ -234,8 +239,7 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         params = {**(e.get("params") or {}), **(kind_params.get(e["kind"]) or {})}
         if e["kind"] == "agent":
             lookahead = params.pop("lookahead", None)
-            rehearse = params.pop("rehearse", None)
-            top_k = params.pop("top_k", None)
+            options = {key: params.pop(key) for key in GUIDED_OPTIONS if key in params}
             params = {"run": str(_agent_run(params, pretrained_dir, where))}
             if lookahead is not None:
                 if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
@@ -244,22 +248,22 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
                         f"segments), got {lookahead!r}"
                     )
                 params["lookahead"] = lookahead
-            if rehearse is not None:
-                if not isinstance(rehearse, bool) or lookahead is None:
-                    raise UsageError(
-                        f"{where}: rehearse of {name!r} must be true or false, beside a "
-                        f"lookahead; got rehearse={rehearse!r}, lookahead={lookahead!r}"
-                    )
-                params["rehearse"] = rehearse
-            if top_k is not None:
-                if isinstance(top_k, bool) or not isinstance(top_k, int) or top_k < 1:
-                    raise UsageError(
-                        f"{where}: top_k of {name!r} must be an integer >= 1 beside a lookahead, "
-                        f"got {top_k!r}"
-                    )
+            for key, value in options.items():
                 if lookahead is None:
-                    raise UsageError(f"{where}: top_k of {name!r} needs a lookahead")
-                params["top_k"] = top_k
+                    raise UsageError(f"{where}: {key} of {name!r} needs a lookahead")
+                if key == "top_k" and (
+                    isinstance(value, bool) or not isinstance(value, int) or value < 1
+                ):
+                    raise UsageError(
+                        f"{where}: top_k of {name!r} must be an integer >= 1, got {value!r}"
+                    )
+                if key != "top_k" and not isinstance(value, bool):
+                    raise UsageError(
+                        f"{where}: {key} of {name!r} must be true or false, got {value!r}"
+                    )
+                params[key] = value
+            if params.get("rehearse") and params.get("replan"):
+                raise UsageError(f"{where}: {name!r} cannot both rehearse and replan")
         env_kwargs = e.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
@@ -283,8 +287,7 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
 
 def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
     """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}`` (its
-    optional ``lookahead``, ``rehearse`` and ``top_k`` of
-    :class:`baselines.policies.GuidedPolicy` taken off)."""
+    optional ``lookahead`` and :data:`GUIDED_OPTIONS` taken off)."""
     from agents import PRETRAINED_DIR
     from wag_gym.evaluation.config import UsageError
 
@@ -294,7 +297,7 @@ def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
         return Path(params["run"])
     raise UsageError(
         f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}, and optionally "
-        f"lookahead: N, rehearse: true and top_k: K; got {sorted(params)}"
+        f"lookahead: N and {', '.join(GUIDED_OPTIONS)}; got {sorted(params)}"
     )
 
 
@@ -307,12 +310,8 @@ def _policy(entry: dict, seed: int | None):
         agent = load_agent(entry["params"]["run"], name=entry["name"])
         if "lookahead" not in entry["params"]:
             return agent
-        guided = GuidedPolicy(
-            agent,
-            max_evaluations=entry["params"]["lookahead"],
-            rehearse=entry["params"].get("rehearse", False),
-            top_k=entry["params"].get("top_k"),
-        )
+        options = {key: entry["params"][key] for key in GUIDED_OPTIONS if key in entry["params"]}
+        guided = GuidedPolicy(agent, max_evaluations=entry["params"]["lookahead"], **options)
         guided.name = entry["name"]
         return guided
     params = dict(entry["params"])
@@ -541,6 +540,10 @@ def describe_entry(entry: dict) -> str:
             text += " rehearsed in PyBullet" if entry["params"].get("rehearse") else ""
             if entry["params"].get("top_k") is not None:
                 text += f", the agent's top {entry['params']['top_k']} actions per decision"
+            if entry["params"].get("first_found") is False:
+                text += ", the cheapest plan found within it (branch and bound)"
+            if entry["params"].get("replan"):
+                text += ", searched again from the current state at every decision"
     else:
         text = entry["kind"] + (f" {entry['params']}" if entry["params"] else "")
         text += f", seeds {entry['seeds']}" if entry["seeds"] is not None else ""

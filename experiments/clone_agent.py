@@ -10,35 +10,38 @@ train tasks solves only 13-16 of them. What a policy of this encoding lacks is *
 from*, not actions. This script teaches it more:
 
 1. **Demonstrations.** On the tier's train split and on the wide family's draws ``wide_seeds``
-   (each from its derived initial grasp), :func:`experiments.agent_limits.encoding_bound`: the
-   cheapest plan over the agent's own actions, in model physics, replayed through the encoding
-   to record ``(observation, action, mask)`` per decision. The draws' seeds must lie outside
-   ``0 .. 199``, the reachable-set study's draws from which the tier (its held-out split
-   included) was chosen, so no held-out task is taught. One sweep unit per task
-   (:mod:`experiments.sweep`: in process or Ray, stored in ``OUT/units.jsonl`` to resume).
+   (each from its derived initial grasp, and with ``wide_grasps`` also from some of its
+   admissible grasps, as the tier's tasks start),
+   :func:`experiments.agent_limits.encoding_bound`: the cheapest plan over the agent's own
+   actions, in model physics, replayed through the encoding to record ``(observation, action,
+   mask)`` per decision. The draws' seeds must lie outside ``0 .. 199``, the reachable-set
+   study's draws from which the tier (its held-out split included) was chosen, so no held-out
+   task is taught. One sweep unit per task (:mod:`experiments.sweep`: in process or Ray, stored
+   in ``OUT/units.jsonl`` to resume).
 2. **Clones.** Per ``bc_seeds`` seed, a fresh MaskablePPO of the agent's config
    (``agents/configs/maskable_ppo.yaml`` for ``env_id``, the network ``net_arch``) fitted to
    every demonstration by :func:`agents.imitation.behaviour_clone`, and saved as a run
    directory ``RUNS/seed_{k}`` in :mod:`agents.train`'s layout (``--ship`` ships ``ship_seed``'s
    to ``agents/pretrained/{env_id}``, as ``python -m agents.ship`` would). The shipped seed is
    fixed in the config, not picked on the held-out split.
-3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the shipped
-   agent on the tier's train and held-out splits, through the harness in model physics, and
-   the held-out success against the number of wide draws taught (``scaling``: clones of the
-   train split and the first ``n`` draws). With ``lookahead``, each agent also guides a search
-   of the model of each budget (:class:`baselines.policies.GuidedPolicy`); with ``pybullet``,
-   every policy also runs on the held-out split in PyBullet. With ``rehearsed_lookahead`` (and
-   ``pybullet``), each agent also guides searches that keep only plans a nominal PyBullet world
-   executes (``GuidedPolicy(rehearse=True)``), on the held-out split in PyBullet; with
-   ``planner`` (``{it_max, seeds}``), the paper's randomized planner runs there too, per seed,
-   as the reference of cost (on the tasks both solve) and decision time.
+3. **Evaluation.** Each clone, the zero-decision plan ``fixed-4`` and the shipped agent on the
+   tier's train and held-out splits, through the harness in model physics, and the held-out
+   success against the number of wide starts taught (``scaling``: clones of the train split and
+   the first ``n`` starts, a draw's starts together). With ``lookahead``, each agent also guides
+   a search of the model of each budget (:class:`baselines.policies.GuidedPolicy`); with
+   ``pybullet``, every policy also runs on the held-out split in PyBullet. With
+   ``rehearsed_lookahead`` (and ``pybullet``), each agent also guides searches that keep only
+   plans a nominal PyBullet world executes (``GuidedPolicy(rehearse=True)``), on the held-out
+   split in PyBullet; with ``planner`` (``{it_max, seeds}``), the paper's randomized planner
+   runs there too, per seed, as the reference of cost (on the tasks both solve) and decision
+   time.
 
 With ``rehearse`` the bound keeps only plans that PyBullet also executes
 (:class:`baselines.search.Rehearsal`): the clones then learn plans that survive execution, not
 the model's cheapest (``experiments/configs/clone_agent_rehearsed.yaml``).
 
 Outputs in ``--out``: ``table.md``, ``summary.json`` (machine, commit, config, wall times) and
-``scaling.png`` (held-out success against the draws taught; ``pip install "wag_gym[figures]"``).
+``scaling.png`` (held-out success against the starts taught; ``pip install "wag_gym[figures]"``).
 """
 
 from __future__ import annotations
@@ -70,13 +73,16 @@ CONFIG_KEYS = (
     "ship_seed",
 )
 #: Keys a config may leave out, with their defaults: rehearse (the demonstrations are the bound
-#: plans PyBullet executes), lookahead (the model-segment budgets of
+#: plans PyBullet executes), wide_grasps (the starts of each wide draw: -1 its derived grasp, k
+#: >= 0 its k-th admissible grasp of wag_gym.grasp.admissible_grasps, as the tier's task entries
+#: name them), lookahead (the model-segment budgets of
 #: baselines.policies.GuidedPolicy the agents are also evaluated with), pybullet (also
 #: evaluate on the held-out split in PyBullet), rehearsed_lookahead (budgets of
 #: GuidedPolicy(rehearse=True), in PyBullet only) and planner ({it_max, seeds} of the
 #: randomized planner, in PyBullet only: the reference of cost and decision time).
 OPTIONAL_KEYS = {
     "rehearse": False,
+    "wide_grasps": [-1],
     "lookahead": [],
     "pybullet": False,
     "rehearsed_lookahead": [],
@@ -107,21 +113,30 @@ def demonstration_unit(spec: dict) -> dict:
 
     Args:
         spec: ``env_id``, ``max_evaluations``, ``source`` (``"tier"``: task ``seed`` of the tier;
-            ``"wide"``: draw ``seed`` of the wide family from its derived grasp), ``seed`` and
-            optionally ``rehearse`` (the bound keeps only plans PyBullet executes; default False).
+            ``"wide"``: draw ``seed`` of the wide family), ``seed`` and optionally ``grasp`` (a
+            wide draw's start: -1, the default, its derived grasp; k >= 0 its k-th admissible
+            grasp) and ``rehearse`` (the bound keeps only plans PyBullet executes; default
+            False).
 
     Returns:
         The row of :func:`experiments.agent_limits.encoding_bound` with ``demos``: per decision
-        the observation (a list), the action and the mask (a string of 0/1).
+        the observation (a list), the action and the mask (a string of 0/1). A draw with fewer
+        admissible grasps than ``grasp + 1`` gives a row without a plan, 0 evaluations.
     """
     from experiments.agent_limits import encoding_bound
     from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.grasp import admissible_grasps
 
     if spec["source"] == "tier":
         options = {"task_seed": spec["seed"]}
     else:
         draw = seeded_wide_task(spec["seed"])
-        options = {"task": draw.task, "grasp": draw.grasp}
+        k = spec.get("grasp", -1)
+        grasps = admissible_grasps(draw.task) if k >= 0 else []
+        if k >= len(grasps):
+            return {"found": False, "cost": None, "modes": "", "n_evaluations": 0,
+                    "n_rehearsals": 0, "wall_time": 0.0, "demos": []}  # fmt: skip
+        options = {"task": draw.task, "grasp": draw.grasp if k < 0 else grasps[k]}
     env = _env(spec["env_id"])
     rehearse = spec.get("rehearse", False)
     row, demos = encoding_bound(env, options, spec["max_evaluations"], rehearse)
@@ -157,6 +172,17 @@ def _check_config(cfg: dict) -> dict:
             isinstance(b, bool) or not isinstance(b, int) or b < 1 for b in budgets
         ):
             raise UsageError(f"{key} must be a list of integers >= 1, got {budgets!r}")
+    grasps = cfg["wide_grasps"]
+    if not (
+        isinstance(grasps, list)
+        and grasps
+        and all(isinstance(k, int) and not isinstance(k, bool) and k >= -1 for k in grasps)
+        and len(set(grasps)) == len(grasps)
+    ):
+        raise UsageError(
+            f"wide_grasps must be a list of distinct integers >= -1 (-1: the derived grasp, k: "
+            f"the k-th admissible grasp), got {grasps!r}"
+        )
     for key in ("rehearse", "pybullet"):
         if not isinstance(cfg[key], bool):
             raise UsageError(f"{key} must be true or false, got {cfg[key]!r}")
@@ -237,8 +263,9 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     wide = list(range(*cfg["wide_seeds"]))
     units = [Unit(f"tier|{s}", demonstration_unit, ({**base, "source": "tier", "seed": s},))
              for s in tier]  # fmt: skip
-    units += [Unit(f"wide|{s}", demonstration_unit, ({**base, "source": "wide", "seed": s},))
-              for s in wide]  # fmt: skip
+    units += [Unit(f"wide|{s}" + (f"|grasp={k}" if k >= 0 else ""), demonstration_unit,
+                   ({**base, "source": "wide", "seed": s, **({"grasp": k} if k >= 0 else {})},))
+              for s in wide for k in cfg["wide_grasps"]]  # fmt: skip
     outcomes = run_units(units, backend, store, desc="demonstrations", progress=progress)
     report = SweepReport.of(outcomes, backend)
     if report.failed:
@@ -291,6 +318,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
             "timesteps": 0,
             "imitation": {"command": command, "config": display_path(cfg["path"]),
                           "tier_tasks": len(tier), "wide_seeds": cfg["wide_seeds"],
+                          "wide_grasps": cfg["wide_grasps"],
                           "decisions": int(sum(len(r["demos"]) for r in rows)),
                           "epochs": cfg["bc_epochs"], "learning_rate": cfg["bc_learning_rate"],
                           "loss_first": losses[0], "loss_last": losses[-1]},
@@ -307,7 +335,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
             policy = SB3Policy(model, name=f"clone {n}", null_levels=levels)
             held.append(_evaluate(policy, tasks["held_out"])["success"])
         scaling.append({"wide_draws": n, "held_out_success": held})
-    scaling.append({"wide_draws": len(wide),
+    scaling.append({"wide_draws": len(wide_rows),
                     "held_out_success": [table[f"clone seed {s}"]["held_out"]["success"]
                                          for s in cfg["bc_seeds"]]})  # fmt: skip
     shipped = display_path(ship_run(runs / f"seed_{cfg['ship_seed']}")) if ship else None
@@ -325,7 +353,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
         "clone_wall_time": time.perf_counter() - t0,
         "wall_time": time.perf_counter() - start,
         "tasks": {"tier_train": len(tier), "tier_train_solved": sum(r["found"] for r in tier_rows),
-                  "wide": len(wide), "wide_solved": sum(r["found"] for r in wide_rows)},
+                  "wide": len(wide_rows), "wide_solved": sum(r["found"] for r in wide_rows)},
         "decisions": int(sum(len(r["demos"]) for r in rows)),
         "rows": table,
         "pybullet_rows": pybullet,
@@ -344,7 +372,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
 
 def _plot(s: dict, n_held_out: int, path: Path) -> None:
-    """Held-out success of the clones against the wide draws taught, with the zero-decision
+    """Held-out success of the clones against the wide starts taught, with the zero-decision
     plan and the shipped agent as reference lines."""
     import matplotlib
 
@@ -361,7 +389,7 @@ def _plot(s: dict, n_held_out: int, path: Path) -> None:
     for name, colour in (("fixed-4", "tab:gray"), ("shipped agent", "tab:red")):
         rate = 100 * s["rows"][name]["held_out"]["success"] / n_held_out
         ax.axhline(rate, ls="--", c=colour, label=f"{name} {rate:.0f} %")
-    ax.set_xlabel("wide-family draws taught (besides the tier's train split)")
+    ax.set_xlabel("wide-family starts taught (besides the tier's train split)")
     ax.set_ylabel(f"held-out tier success [%] (of {n_held_out}, model)")
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
@@ -424,7 +452,8 @@ def _table(s: dict, tasks: dict) -> str:
         "",
         f"Demonstrations: the encoding's bound plans (model physics) of {t['tier_train_solved']} "
         f"of the tier's {t['tier_train']} train tasks and of {t['wide_solved']} of the "
-        f"{t['wide']} wide-family draws (the others have no plan within the budget): "
+        f"{t['wide']} wide-family starts (draws x wide_grasps; the others have no plan within "
+        f"the budget): "
         f"{s['decisions']} decisions. Evaluation in model physics on the tier's train split "
         f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
         "",
@@ -478,10 +507,10 @@ def _table(s: dict, tasks: dict) -> str:
         )  # fmt: skip
         + ".",
         "",
-        "Held-out success against the wide draws taught (besides the tier's train split; per "
-        "clone seed): "
+        "Held-out success against the wide starts taught (draws x wide_grasps, a draw's starts "
+        "together; besides the tier's train split; per clone seed): "
         + "; ".join(
-            f"{c['wide_draws']} draws: {', '.join(map(str, c['held_out_success']))}"
+            f"{c['wide_draws']} starts: {', '.join(map(str, c['held_out_success']))}"
             for c in s["scaling"]
         )  # fmt: skip
         + f" (of {len(tasks['held_out'])}).",

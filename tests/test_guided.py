@@ -153,6 +153,40 @@ def test_the_rehearsed_lookahead_replays_only_plans_pybullet_executes(shipped):
     assert (record.modes, record.switch_times) == (alone.modes, alone.switch_times)
 
 
+def test_replanning_in_the_model_is_the_plan_and_in_closed_loop_starts_from_the_measured_state(
+    shipped,
+):
+    """replan=True: in the model every decision's search, from the state the last one led to,
+    continues the first plan (task 48: the same episode, one search per decision, the
+    evaluations summed). In closed loop under mismatch there is one search per decision, each
+    from the state PyBullet measured then."""
+    once = GuidedPolicy(shipped, max_evaluations=100)
+    every = GuidedPolicy(shipped, max_evaluations=100, replan=True)
+    assert every.name == "shipped + lookahead 100, re-planned"
+    (a,) = evaluate(once, ENV, [48], physics="model")
+    (b,) = evaluate(every, ENV, [48], physics="model")
+    assert a.success and b.success
+    assert (b.modes, b.switch_times, b.cost) == (a.modes, a.switch_times, a.cost)
+    assert len(every.results) == b.n_segments and all(r.found for r in every.results)
+    assert b.n_evaluations == sum(r.n_evaluations for r in every.results)
+    assert every.planned_cost == pytest.approx(once.result.cost)
+    env = gym.make("WholeArmGraspDexterousMismatch-v0", physics="pybullet", feedback="fallback")
+    obs, _ = env.reset(seed=1, options={"task_seed": 48})
+    native = env.unwrapped
+    every.reset(native)
+    times, done = [], False
+    while not done:
+        times.append(native.t)
+        obs, _, terminated, truncated, _ = env.step(every.act(obs, native))
+        done = terminated or truncated
+    env.close()
+    # one search per decision, each from the env's time then (PyBullet's measured state); the
+    # first is the open loop's search
+    assert len(every.results) == len(times) == 3 and all(r.found for r in every.results)
+    assert [r.starts[0] for r in every.results] == pytest.approx(times)
+    assert all(_same(x, y) for x, y in zip(every.results[0].actions, once.result.actions))
+
+
 def test_bad_arguments_raise_clear_errors(shipped):
     from stable_baselines3 import A2C
 
@@ -166,6 +200,10 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, rehearse=1)
     with pytest.raises(ValueError, match="top_k must be an integer >= 1, got 0"):
         GuidedPolicy(shipped, top_k=0)
+    with pytest.raises(ValueError, match="replan must be True or False, got 'yes'"):
+        GuidedPolicy(shipped, replan="yes")
+    with pytest.raises(ValueError, match="rehearse and replan exclude each other"):
+        GuidedPolicy(shipped, rehearse=True, replan=True)
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -201,7 +239,22 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
         with pytest.raises(ValueError, match=message):
             load_benchmark_config(config)
-    for bad in ("lookahead: 30, rehearse: 1", "rehearse: true"):
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30, replan: true}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    assert _policy(e, None).replan
+    assert describe_entry(e).endswith("again from the current state at every decision")
+    config.write_text(
+        f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30, first_found: false}}}}\n"
+    )
+    (e,) = load_benchmark_config(config)["policies"]
+    assert not _policy(e, None).first_found
+    assert describe_entry(e).endswith("the cheapest plan found within it (branch and bound)")
+    for bad, message in (
+        ("lookahead: 30, rehearse: 1", "rehearse of 'guided' must be true or false"),
+        ("rehearse: true", "rehearse of 'guided' needs a lookahead"),
+        ("lookahead: 30, replan: 2", "replan of 'guided' must be true or false"),
+        ("lookahead: 30, rehearse: true, replan: true", "both rehearse and replan"),
+    ):
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
-        with pytest.raises(ValueError, match="rehearse of 'guided' must be true or false, beside"):
+        with pytest.raises(ValueError, match=message):
             load_benchmark_config(config)

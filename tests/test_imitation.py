@@ -192,3 +192,41 @@ def test_clone_agent_rehearsed_quick_run(tmp_path):
     assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2
     bad.write_text(config.read_text().replace("seeds: [0, 1, 2]}", "seeds: []}"))
     assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2
+
+
+def test_clone_agent_teaches_a_draw_from_its_admissible_grasps(tmp_path):
+    """wide_grasps: a draw's k-th admissible grasp is the start its demonstrations record, a
+    missing grasp gives a row without a plan, and bad lists are refused."""
+    from experiments import CONFIG_DIR, clone_agent
+    from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.grasp import admissible_grasps
+
+    spec = {"env_id": "WholeArmGraspDexterousDiscrete-v0", "max_evaluations": 60,
+            "source": "wide", "seed": 1000}  # fmt: skip
+    draw = seeded_wide_task(1000)
+    grasps = admissible_grasps(draw.task)
+    env = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="model")
+    starts = {}
+    for k in (0, 1):
+        unit = clone_agent.demonstration_unit({**spec, "grasp": k})
+        obs, _ = env.reset(options={"task": draw.task, "grasp": grasps[k]})
+        if unit["found"]:
+            assert np.array_equal(np.float32(unit["demos"][0]["obs"]), obs)
+        starts[k] = obs
+    assert not np.array_equal(starts[0], starts[1])  # two grasps, two starts
+    missing = clone_agent.demonstration_unit({**spec, "grasp": len(grasps)})
+    assert not missing["found"] and missing["demos"] == [] and missing["n_evaluations"] == 0
+    out, runs = tmp_path / "out", tmp_path / "runs"
+    config = CONFIG_DIR / "clone_agent_grasps.yaml"
+    assert clone_agent.main(["--config", str(config), "--quick", "--out", str(out), "--runs",
+                             str(runs), "--no-progress"]) == 0  # fmt: skip
+    s = json.loads((out / "summary.json").read_text())
+    assert s["tasks"]["wide"] == 6  # two draws x three starts
+    units = [json.loads(line)["key"] for line in (out / "units.jsonl").read_text().splitlines()]
+    assert units[1:] == ["wide|1000", "wide|1000|grasp=0", "wide|1000|grasp=1", "wide|1001",
+                         "wide|1001|grasp=0", "wide|1001|grasp=1"]  # fmt: skip
+    bad = tmp_path / "bad.yaml"
+    for grasps_text in ("[]", "[-2]", "[0, 0]", "[true]"):
+        bad.write_text(config.read_text().replace("wide_grasps: [-1, 0, 1]",
+                                                  f"wide_grasps: {grasps_text}"))  # fmt: skip
+        assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2

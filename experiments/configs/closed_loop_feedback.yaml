@@ -40,6 +40,17 @@ sections:
       - {name: clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
       - {name: clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
       - {name: clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      # the clones of the model's cheapest plans (runs/clone_agent, experiments/configs/clone_agent.yaml)
+      - {name: model clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: model clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: model clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      # receding horizon: the lookahead searched again from PyBullet's measured state at every decision
+      - {name: clone 0 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      - {name: clone 1 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      - {name: clone 2 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      - {name: model clone 0 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      - {name: model clone 1 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      - {name: model clone 2 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
     reference: planner-10
   nominal:
     title: Without mismatch (the default task), the joint tracking alone against the object feedback

@@ -50,6 +50,12 @@ policies:
   - {name: clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5}}
   - {name: clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5}}
   - {name: clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_2, lookahead: 200, top_k: 5}}
+  # the clones of the model's cheapest plans (runs/clone_agent, made by python -m
+  # experiments.clone_agent --config experiments/configs/clone_agent.yaml --runs runs/clone_agent):
+  # with the feedback PyBullet executes what the model plans, so the rehearsal need not filter them
+  - {name: model clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5}}
+  - {name: model clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5}}
+  - {name: model clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5}}
 
 reference: exhaustive
 
