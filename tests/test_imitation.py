@@ -221,12 +221,12 @@ def test_clone_agent_teaches_a_draw_from_its_admissible_grasps(tmp_path):
     assert clone_agent.main(["--config", str(config), "--quick", "--out", str(out), "--runs",
                              str(runs), "--no-progress"]) == 0  # fmt: skip
     s = json.loads((out / "summary.json").read_text())
-    assert s["tasks"]["wide"] == 6  # two draws x three starts
+    assert s["tasks"]["wide"] == 8  # two draws x four starts
     units = [json.loads(line)["key"] for line in (out / "units.jsonl").read_text().splitlines()]
-    assert units[1:] == ["wide|1000", "wide|1000|grasp=0", "wide|1000|grasp=1", "wide|1001",
-                         "wide|1001|grasp=0", "wide|1001|grasp=1"]  # fmt: skip
+    assert units[1:] == [f"wide|{s}" + g for s in (1000, 1001)
+                         for g in ("", "|grasp=0", "|grasp=1", "|grasp=2")]  # fmt: skip
     bad = tmp_path / "bad.yaml"
     for grasps_text in ("[]", "[-2]", "[0, 0]", "[true]"):
-        bad.write_text(config.read_text().replace("wide_grasps: [-1, 0, 1]",
+        bad.write_text(config.read_text().replace("wide_grasps: [-1, 0, 1, 2]",
                                                   f"wide_grasps: {grasps_text}"))  # fmt: skip
         assert clone_agent.main(["--config", str(bad), "--out", str(out)]) == 2
