@@ -44,6 +44,16 @@ sections:
       - {name: model clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
       - {name: model clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
       - {name: model clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: model clone 0 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      - {name: model clone 1 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      - {name: model clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      # the clones from the tier-like starts (runs/clone_agent_grasps, experiments/configs/clone_agent_grasps.yaml)
+      - {name: grasp clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_0, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: grasp clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: grasp clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open}}
+      - {name: grasp clone 0 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_0, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      - {name: grasp clone 1 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      - {name: grasp clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
       # receding horizon: the lookahead searched again from PyBullet's measured state at every decision
       - {name: clone 0 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_0, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
       - {name: clone 1 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent_rehearsed/seed_1, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}

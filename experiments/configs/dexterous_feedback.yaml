@@ -56,6 +56,25 @@ policies:
   - {name: model clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5}}
   - {name: model clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5}}
   - {name: model clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5}}
+  - {name: model clone 0 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 60, top_k: 3, first_found: false}}
+  - {name: model clone 1 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 60, top_k: 3, first_found: false}}
+  - {name: model clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false}}
+  # the clones of the model's cheapest plans from the tier-like starts of the wide draws
+  # (runs/clone_agent_grasps, experiments/configs/clone_agent_grasps.yaml): alone, with the
+  # lookahead, and with a branch and bound over the beam (first_found: false, the cheapest plan
+  # within the budget)
+  - {name: grasp clone 0, kind: agent, params: {run: runs/clone_agent_grasps/seed_0}}
+  - {name: grasp clone 1, kind: agent, params: {run: runs/clone_agent_grasps/seed_1}}
+  - {name: grasp clone 2, kind: agent, params: {run: runs/clone_agent_grasps/seed_2}}
+  - {name: grasp clone 0 + lookahead 20, kind: agent, params: {run: runs/clone_agent_grasps/seed_0, lookahead: 20}}
+  - {name: grasp clone 1 + lookahead 20, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 20}}
+  - {name: grasp clone 2 + lookahead 20, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 20}}
+  - {name: grasp clone 0 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_0, lookahead: 200, top_k: 5}}
+  - {name: grasp clone 1 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 200, top_k: 5}}
+  - {name: grasp clone 2 + lookahead 200 top 5, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 200, top_k: 5}}
+  - {name: grasp clone 0 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_0, lookahead: 60, top_k: 3, first_found: false}}
+  - {name: grasp clone 1 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 60, top_k: 3, first_found: false}}
+  - {name: grasp clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 60, top_k: 3, first_found: false}}
 
 reference: exhaustive
 

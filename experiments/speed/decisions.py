@@ -1,7 +1,7 @@
 """Decision time per task on the dexterous tier: the planner against the agents, on one core.
 
     python -m experiments.speed.decisions [--tasks N] [--planner-seeds 0 1 2] [--it-max 10]
-        [--lookahead 20 200] [--beam 20:2 200:5] [--agent DIR ...] [--json FILE]
+        [--lookahead 20 200] [--beam 20:2 200:5] [--bound 60:3] [--agent DIR ...] [--json FILE]
 
 Issue 14's target: the best agent decides at least 100 times faster per task than the paper's
 planner at ``it_max = 10``. Both plan on the model (the agents' lookahead searches it; the
@@ -11,8 +11,11 @@ script runs the tier's held-out tasks (the first ``--tasks``, all 28 by default)
 decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time) and the
 planner's mean over it. The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
 ``WholeArmGraspDexterousDiscrete-v0`` agent and every ``--agent`` run directory) the agent alone
-and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), and with each
-``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``).
+and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), with each
+``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``) and
+with each ``--bound BUDGET:K`` (the same beam searched for the cheapest plan within the budget,
+``first_found=False``: branch and bound). ``--beam 10:1`` solves the agent's own plan once in the
+model and nothing else: the least time any lookahead takes, so its ratio bounds theirs.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ def run(
     lookahead: tuple[int, ...] = (20, 200),
     agents: tuple[str, ...] = (),
     beams: tuple[tuple[int, int], ...] = (),
+    bounds: tuple[tuple[int, int], ...] = (),
 ) -> dict:
     """Time every policy on the held-out tier tasks; returns ``{label: {time, success}}`` and the
     planner's mean time over each policy's (``ratio``)."""
@@ -76,6 +80,9 @@ def run(
         for budget, k in beams:
             beam = GuidedPolicy(agent, max_evaluations=budget, top_k=k)
             measure(f"{name} + lookahead {budget} (top {k})", beam)
+        for budget, k in bounds:
+            bound = GuidedPolicy(agent, max_evaluations=budget, top_k=k, first_found=False)
+            measure(f"{name} + branch and bound {budget} (top {k})", bound)
     planner = float(np.mean([rows[f"planner-{it_max} seed {s}"]["time"] for s in planner_seeds]))
     for row in rows.values():
         row["ratio"] = planner / max(row["time"], 1e-9)
@@ -91,18 +98,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lookahead", type=int, nargs="*", default=[20, 200])
     parser.add_argument("--beam", nargs="*", default=[], metavar="BUDGET:K",
                         help="a lookahead over the agent's K most probable actions")  # fmt: skip
+    parser.add_argument("--bound", nargs="*", default=[], metavar="BUDGET:K",
+                        help="the beam searched for the cheapest plan in the budget")  # fmt: skip
     parser.add_argument("--agent", action="append", default=[], help="an agent run directory")
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args(argv)
-    try:
-        beams = tuple(tuple(int(v) for v in b.split(":")) for b in args.beam)
-        if any(len(b) != 2 or min(b) < 1 for b in beams):
-            raise ValueError
-    except ValueError:
-        parser.error(f"--beam takes BUDGET:K pairs of integers >= 1, got {args.beam}")
+    pairs = {}
+    for flag, values in (("--beam", args.beam), ("--bound", args.bound)):
+        try:
+            pairs[flag] = tuple(tuple(int(v) for v in b.split(":")) for b in values)
+            if any(len(b) != 2 or min(b) < 1 for b in pairs[flag]):
+                raise ValueError
+        except ValueError:
+            parser.error(f"{flag} takes BUDGET:K pairs of integers >= 1, got {values}")
     print(f"pinned to core {pin_to_one_core()}", flush=True)
     out = run(args.tasks, tuple(args.planner_seeds), args.it_max, tuple(args.lookahead),
-              tuple(args.agent), beams)  # fmt: skip
+              tuple(args.agent), pairs["--beam"], pairs["--bound"])  # fmt: skip
     print(f"planner-{args.it_max}: {out['planner_time']:.3f} s per task (mean over its seeds)")
     for label, row in out["rows"].items():
         if label.startswith(("planner-", "warm-up")):
