@@ -17,7 +17,9 @@ set, executed in PyBullet, and writes into ``--out``:
 * ``table.md`` / ``table.csv``: the table (success rate, executed torque cost mean and sample
   std over the successful episodes, planned cost, cost ratio to the reference on the tasks both
   solve, decision wall time per task, inverse-problem evaluations), with a header naming the
-  machine, the date, the config and the total run time;
+  machine, the date, the config and the total run time; with the config's ``versus`` (policy
+  names), also each policy's cost against each of them on the episodes both solve
+  (:func:`versus_rows`);
 * ``figures/``: for the default task, the transition graph (fig. 10), snapshots (fig. 11) and the
   torques / forces / slip velocities of the configured planner run with its ``trajectory.csv``,
   and the same figures of every agent's mode sequence.
@@ -67,6 +69,7 @@ __all__ = [
     "run_episode",
     "sweep_text",
     "summary_table",
+    "versus_rows",
     "describe_entry",
     "run",
     "main",
@@ -91,6 +94,7 @@ CONFIG_KEYS = (
     "kind_params",
     "env_seeds",
     "env_seed_stride",
+    "versus",
 )
 
 #: Columns of ``table.csv``.
@@ -281,6 +285,10 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
     cfg["policies"] = entries
     if cfg.get("reference") is not None and cfg["reference"] not in names:
         raise UsageError(f"{where}: reference {cfg['reference']!r} is not a policy name")
+    versus = cfg.get("versus") or []
+    if not isinstance(versus, list) or any(v not in names for v in versus):
+        raise UsageError(f"{where}: versus must be a list of policy names, got {versus!r}")
+    cfg["versus"] = versus
     cfg["figures"] = cfg.get("figures") or {"planner": {"it_max": 2, "seed": 0}}
     return cfg
 
@@ -424,6 +432,42 @@ def _ratios(records, ref: dict, field: str) -> list[float]:
         base = ref.get(r.task)
         if r.success and base is not None and getattr(base, field) > 0:
             out.append(getattr(r, field) / getattr(base, field))
+    return out
+
+
+def versus_rows(cfg: dict, records: dict) -> dict:
+    """Each policy's cost against each ``versus`` policy's on the task-set episodes both solve.
+
+    A pair is an episode of the policy and one of the other's on the same task and env seed, both
+    successful (the other's policy seeds each make a pair).
+
+    Returns:
+        ``{other: {name: {pairs, cost, other_cost, ratio}}}``: the mean executed costs over the
+        pairs and their ratio (None without a pair).
+    """
+    import numpy as np
+
+    out: dict = {}
+    for other in cfg["versus"]:
+        theirs: dict = {}
+        for r in records[other]:
+            if r.task_seed is not None and r.success:
+                theirs.setdefault((r.task, r.env_seed), []).append(r.cost)
+        rows = {}
+        for entry in cfg["policies"]:
+            if entry["name"] == other:
+                continue
+            pairs = [(r.cost, c) for r in records[entry["name"]]
+                     if r.task_seed is not None and r.success
+                     for c in theirs.get((r.task, r.env_seed), [])]  # fmt: skip
+            mine, their = (np.mean([p[i] for p in pairs]) if pairs else None for i in (0, 1))
+            rows[entry["name"]] = {
+                "pairs": len(pairs),
+                "cost": None if mine is None else float(mine),
+                "other_cost": None if their is None else float(their),
+                "ratio": None if mine is None else float(mine / their),
+            }
+        out[other] = rows
     return out
 
 
@@ -608,6 +652,21 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         set.intersection(*[set(t) for t in meta["unsolved"].values()]) if meta["unsolved"] else [],
         key=lambda t: (t != "default", int(t.split(":")[1]) if ":" in t else -1),
     )
+    for other, against in meta["versus"].items():
+        lines += [
+            "",
+            f"Against `{other}` on the {cfg['task_set']} episodes both solve (pairs: an episode "
+            f"of the policy and one of `{other}`'s on the same task and env seed, each of its "
+            "seeds a pair): the mean executed cost of each over the pairs, and their ratio.",
+            "",
+            f"| policy | pairs | cost | `{other}`'s cost | ratio |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {name} | {v['pairs']} | {_fmt(v['cost'])} | {_fmt(v['other_cost'])} | "
+            f"{_fmt(v['ratio'], '.3f')} |"
+            for name, v in against.items()
+        ]
     lines += [
         "",
         "Tasks no policy solved: " + (", ".join(unsolved) if unsolved else "none") + ".",
@@ -688,6 +747,7 @@ def run(
             name: sorted({r.task for r in recs} - {r.task for r in recs if r.success})
             for name, recs in records.items()
         },
+        "versus": versus_rows(cfg, records),
     }
     with (out / "table.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=TABLE_COLUMNS)

@@ -404,3 +404,37 @@ def test_paper_mode_types_and_sequence_scan(task, grasp):
     scan = paper.scan_paper_sequence(task, grasp.theta, step=0.5)
     assert scan["n_plans"] == 1 and scan["modes"] == ["-R-R", "-R-R", "-S-R", "-R-R"]
     assert scan["n_feasible"] + sum(f["count"] for f in scan["failures"]) == scan["n_plans"]
+
+
+def test_versus_pairs_each_episode_with_the_others_on_its_task_and_env_seed(tmp_path):
+    """``versus``: a policy's successes against another's on the same task and env seed, each of
+    the other's seeds a pair; the default task and failures make no pair; bad names refused."""
+    from types import SimpleNamespace
+
+    from experiments.benchmark import versus_rows
+
+    def rec(task, cost, success=True, env_seed=None):
+        seed = None if task == "default" else int(task.split(":")[1])
+        return SimpleNamespace(task=task, task_seed=seed, env_seed=env_seed, success=success,
+                               cost=cost)  # fmt: skip
+
+    records = {
+        "planner": [rec("seed:1", 100.0), rec("seed:1", 110.0), rec("seed:2", 90.0),
+                    rec("seed:3", 50.0, success=False), rec("default", 1.0)],
+        "agent": [rec("seed:1", 102.0), rec("seed:2", 99.0), rec("seed:3", 60.0),
+                  rec("seed:4", 10.0), rec("default", 2.0)],
+        "other": [rec("seed:1", 1.0, env_seed=7)],
+    }  # fmt: skip
+    cfg = {"versus": ["planner"], "policies": [{"name": n} for n in records]}
+    rows = versus_rows(cfg, records)["planner"]
+    assert set(rows) == {"agent", "other"}
+    agent = rows["agent"]  # pairs (1, 100), (1, 110), (2, 90)
+    assert agent["pairs"] == 3
+    assert agent["cost"] == pytest.approx((102 + 102 + 99) / 3)
+    assert agent["other_cost"] == pytest.approx(100.0)
+    assert agent["ratio"] == pytest.approx(101.0 / 100.0)
+    assert rows["other"] == {"pairs": 0, "cost": None, "other_cost": None, "ratio": None}
+    config = tmp_path / "c.yaml"
+    config.write_text("env: WholeArmGrasp-v0\npolicies:\n  - {kind: fixed}\nversus: [planner]\n")
+    with pytest.raises(ValueError, match="versus must be a list of policy names"):
+        load_benchmark_config(config)

@@ -77,6 +77,8 @@ policies:
   - {name: grasp clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 60, top_k: 3, first_found: false}}
 
 reference: exhaustive
+# each policy's cost against the paper's planner at it_max 10 on the episodes both solve
+versus: [planner-10]
 
 figures:
   planner: {it_max: 2, seed: 3}
