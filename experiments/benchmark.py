@@ -70,6 +70,7 @@ __all__ = [
     "sweep_text",
     "summary_table",
     "versus_rows",
+    "versus_markdown",
     "describe_entry",
     "run",
     "main",
@@ -471,6 +472,27 @@ def versus_rows(cfg: dict, records: dict) -> dict:
     return out
 
 
+def versus_markdown(versus: dict, task_set: str) -> list[str]:
+    """The lines of :func:`versus_rows`' tables (none without ``versus``)."""
+    lines: list[str] = []
+    for other, against in versus.items():
+        lines += [
+            "",
+            f"Against `{other}` on the {task_set} episodes both solve (pairs: an episode of the "
+            f"policy and one of `{other}`'s on the same task and env seed, each of its seeds a "
+            "pair): the mean executed cost of each over the pairs, and their ratio.",
+            "",
+            f"| policy | pairs | cost | `{other}`'s cost | ratio |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {name} | {v['pairs']} | {_fmt(v['cost'])} | {_fmt(v['other_cost'])} | "
+            f"{_fmt(v['ratio'], '.3f')} |"
+            for name, v in against.items()
+        ]
+    return lines
+
+
 def _fmt(v, spec: str = ".2f") -> str:
     return "-" if v is None else format(v, spec)
 
@@ -652,21 +674,7 @@ def _markdown(cfg: dict, rows: list[dict], meta: dict) -> str:
         set.intersection(*[set(t) for t in meta["unsolved"].values()]) if meta["unsolved"] else [],
         key=lambda t: (t != "default", int(t.split(":")[1]) if ":" in t else -1),
     )
-    for other, against in meta["versus"].items():
-        lines += [
-            "",
-            f"Against `{other}` on the {cfg['task_set']} episodes both solve (pairs: an episode "
-            f"of the policy and one of `{other}`'s on the same task and env seed, each of its "
-            "seeds a pair): the mean executed cost of each over the pairs, and their ratio.",
-            "",
-            f"| policy | pairs | cost | `{other}`'s cost | ratio |",
-            "|---|---|---|---|---|",
-        ]
-        lines += [
-            f"| {name} | {v['pairs']} | {_fmt(v['cost'])} | {_fmt(v['other_cost'])} | "
-            f"{_fmt(v['ratio'], '.3f')} |"
-            for name, v in against.items()
-        ]
+    lines += versus_markdown(meta["versus"], cfg["task_set"])
     lines += [
         "",
         "Tasks no policy solved: " + (", ".join(unsolved) if unsolved else "none") + ".",

@@ -171,7 +171,7 @@ def _fmt(value, spec: str = ".2f", scale: float = 1.0) -> str:
 
 
 def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
-    from experiments.benchmark import describe_entry
+    from experiments.benchmark import describe_entry, versus_markdown
 
     m = meta["machine"]
     lines = [
@@ -207,7 +207,7 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         "measured state; open loop: at the model's own state).",
     ]
     for name, sec in cfg["sections"].items():
-        rows, _, pairs = tables[name]
+        rows, _, pairs, versus = tables[name]
         lines += [
             "",
             f"## {sec['title']}",
@@ -249,6 +249,7 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
                     f"{100 * p['success_closed']:.0f} % vs {100 * p['success_open']:.0f} %, cost "
                     f"{_fmt(p['cost_closed'])} vs {_fmt(p['cost_open'])} ({change})"
                 )
+        lines += versus_markdown(versus, sec["task_set"])
         lines += ["", "Policies:", ""]
         lines += [f"- `{e['name']}`: {describe_entry(e)}" for e in sec["policies"]]
     f = cfg["figure"]
@@ -326,7 +327,13 @@ def run(
     Returns:
         The summary written to ``summary.json``.
     """
-    from experiments.benchmark import episode_units, evaluate_entries, summary_table, sweep_text
+    from experiments.benchmark import (
+        episode_units,
+        evaluate_entries,
+        summary_table,
+        sweep_text,
+        versus_rows,
+    )
     from experiments.provenance import file_sha256, machine_info, utc_now
     from experiments.sweep import UnitStore
     from wag_gym.cli import writable_dir
@@ -358,8 +365,10 @@ def run(
                 }
             )
         pairs = _pairs(sec, summary)
-        tables[name] = (rows, summary, pairs)
-        sections[name] = {"title": sec["title"], "policies": summary, "closed_vs_open": pairs}
+        versus = versus_rows(sec, records)
+        tables[name] = (rows, summary, pairs, versus)
+        sections[name] = {"title": sec["title"], "policies": summary, "closed_vs_open": pairs,
+                          "versus": versus}  # fmt: skip
         if cfg["base_units"] is not None:
             per_episode = [
                 sum(r.episode_time for r in recs) / len(recs) for recs in records.values()

@@ -62,6 +62,8 @@ sections:
       - {name: model clone 1 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
       - {name: model clone 2 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
     reference: planner-10
+    # each policy's cost against the closed-loop re-planner's on the episodes both solve
+    versus: [receding-10-fallback]
   nominal:
     title: Without mismatch (the default task), the joint tracking alone against the object feedback
     env: WholeArmGrasp-v0
