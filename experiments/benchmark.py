@@ -458,16 +458,14 @@ def versus_rows(cfg: dict, records: dict) -> dict:
         for entry in cfg["policies"]:
             if entry["name"] == other:
                 continue
-            pairs = [(r.cost, c) for r in records[entry["name"]]
-                     if r.task_seed is not None and r.success
-                     for c in theirs.get((r.task, r.env_seed), [])]  # fmt: skip
-            mine, their = (np.mean([p[i] for p in pairs]) if pairs else None for i in (0, 1))
-            rows[entry["name"]] = {
-                "pairs": len(pairs),
-                "cost": None if mine is None else float(mine),
-                "other_cost": None if their is None else float(their),
-                "ratio": None if mine is None else float(mine / their),
-            }
+            pairs = np.array([(r.cost, c) for r in records[entry["name"]]
+                              if r.task_seed is not None and r.success
+                              for c in theirs.get((r.task, r.env_seed), [])])  # fmt: skip
+            row = {"pairs": len(pairs), "cost": None, "other_cost": None, "ratio": None}
+            if len(pairs):
+                mine, their = pairs.mean(axis=0)
+                row.update(cost=float(mine), other_cost=float(their), ratio=float(mine / their))
+            rows[entry["name"]] = row
         out[other] = rows
     return out
 
