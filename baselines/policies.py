@@ -719,6 +719,11 @@ class GuidedPolicy(_ReplayPolicy):
     state: a beam over the agent's choices, so that the budget goes deeper into the agent's
     likelier plans instead of across its unlikely actions near the top of the tree.
 
+    With ``improve`` (and ``first_found`` False), the branch and bound stops ``improve`` segments
+    after its first plan: ``max_evaluations`` is the budget of finding a plan, ``improve`` that
+    of making it cheaper. The first plan is the first-found search's, so the result is never
+    dearer than it.
+
     With ``replan``, the search runs again at every decision, from the env's current state, and
     only the first action of its plan is taken: receding horizon. In closed loop
     (``feedback="closed"`` or ``"fallback"``) that state is the one PyBullet measured, so each
@@ -741,6 +746,8 @@ class GuidedPolicy(_ReplayPolicy):
         top_k: Actions tried per decision state, the most probable first (None: every allowed
             action; 1: the agent's own plan only).
         replan: Search again from the current state at every decision (receding horizon).
+        improve: With ``first_found`` False, segments solved after the first plan in search
+            of a cheaper one, >= 0 (None: up to ``max_evaluations``).
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
@@ -756,6 +763,7 @@ class GuidedPolicy(_ReplayPolicy):
         rehearse: bool = False,
         top_k: int | None = None,
         replan: bool = False,
+        improve: int | None = None,
     ) -> None:
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
@@ -778,10 +786,17 @@ class GuidedPolicy(_ReplayPolicy):
         self.rehearse = bool(rehearse)
         self.replan = bool(replan)
         self.top_k = None if top_k is None else _check_int("top_k", top_k, 1)
+        if improve is not None and self.first_found:
+            raise ValueError(
+                "improve bounds the branch and bound after its first plan: it needs "
+                f"first_found=False, got improve={improve!r} with first_found=True"
+            )
+        self.improve = None if improve is None else _check_int("improve", improve, 0)
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
         beam = "" if self.top_k is None else f" (top {self.top_k})"
         beam += ", re-planned" if self.replan else ""
+        beam += f", improving {self.improve}" if self.improve is not None else ""
         self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}{beam}"
         self.result = None
         self.results: list = []
@@ -797,6 +812,7 @@ class GuidedPolicy(_ReplayPolicy):
                 first_found=self.first_found,
                 ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin)[: self.top_k],
                 verify=rehearsal,
+                improve=self.improve,
             )
         self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
         return result

@@ -210,6 +210,7 @@ def decision_search(
     fractions: Sequence[float] | None = None,
     verify: Callable[[list[NativeAction]], bool] | None = None,
     ranking: Callable[[object], list[NativeAction]] | None = None,
+    improve: int | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -225,6 +226,10 @@ def decision_search(
             ``env.redundancy``).
         max_evaluations: Budget of solved segments (None: unbounded).
         first_found: Stop at the first plan that reaches the goal (reachability).
+        improve: With ``first_found`` False, at most this many further segments are solved
+            after the first plan is found, in search for a cheaper one (None: up to
+            ``max_evaluations``; 0 is ``first_found``): ``max_evaluations`` bounds the search
+            for a plan, ``improve`` the branch and bound's improvement of it.
         observer: Called as ``observer(mode, t_start, t_end, info)`` for every refused mode
             (``t_end`` = ``t_start``, ``info`` with ``failure``, ``failure_code``,
             ``failure_time`` and ``failure_link`` = -1) and every failed step (``info`` the
@@ -245,7 +250,7 @@ def decision_search(
 
     Raises:
         ValueError: for a grid that does not divide ``t_goal``, a null level outside [-1, 1],
-            or a budget < 1.
+            a budget < 1 or an ``improve`` < 0.
     """
     start = time.perf_counter()
     env = getattr(env, "unwrapped", env)
@@ -265,10 +270,14 @@ def decision_search(
         raise ValueError(f"max_evaluations must be a positive integer, got {max_evaluations!r}")
     if max_evaluations is not None and max_evaluations < 1:
         raise ValueError(f"max_evaluations must be a positive integer, got {max_evaluations!r}")
+    if improve is not None and (
+        isinstance(improve, bool) or not isinstance(improve, int) or improve < 0
+    ):
+        raise ValueError(f"improve must be an integer >= 0 or None, got {improve!r}")
     if not env.redundancy:
         levels = [0.0]
     twin = env.planning_copy()
-    stats = {"evals": 0, "refused": 0, "rejected": 0}
+    stats = {"evals": 0, "refused": 0, "rejected": 0, "limit": max_evaluations}
     best: dict = {"cost": math.inf, "path": None}
     stopped = False
 
@@ -307,7 +316,7 @@ def decision_search(
         if on_state is not None:
             on_state(twin)
         for mode, action, level, t_end in list(children()):
-            if max_evaluations is not None and stats["evals"] >= max_evaluations:
+            if stats["limit"] is not None and stats["evals"] >= stats["limit"]:
                 stopped = True
                 return
             stats["evals"] += 1
@@ -324,6 +333,11 @@ def decision_search(
                 elif verify is not None and not verify([p[0] for p in step]):
                     stats["rejected"] += 1
                 else:
+                    if best["path"] is None and improve is not None:
+                        limit = stats["evals"] + improve
+                        stats["limit"] = (
+                            limit if max_evaluations is None else min(limit, max_evaluations)
+                        )
                     best["cost"], best["path"] = twin.episode_cost, step
                     if first_found:
                         stopped = True

@@ -72,6 +72,7 @@ __all__ = [
     "versus_rows",
     "versus_markdown",
     "describe_entry",
+    "agent_runs",
     "run",
     "main",
 ]
@@ -79,8 +80,11 @@ __all__ = [
 DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
 
 #: Options of an ``agent`` entry beside its ``lookahead``: the keyword arguments of
-#: :class:`baselines.policies.GuidedPolicy` (``top_k`` an integer, the others true or false).
-GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found")
+#: :class:`baselines.policies.GuidedPolicy` (``top_k`` and ``improve`` integers, the others true
+#: or false).
+GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found", "improve")
+#: The integer options of :data:`GUIDED_OPTIONS` and their least values.
+_GUIDED_COUNTS = {"top_k": 1, "improve": 0}
 
 #: Keys of a benchmark config.
 CONFIG_KEYS = (
@@ -245,7 +249,8 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         if e["kind"] == "agent":
             lookahead = params.pop("lookahead", None)
             options = {key: params.pop(key) for key in GUIDED_OPTIONS if key in params}
-            params = {"run": str(_agent_run(params, pretrained_dir, where))}
+            runs = _parse_agent_runs(params, pretrained_dir, where)
+            params = {"run": str(runs[0]) if len(runs) == 1 else [str(r) for r in runs]}
             if lookahead is not None:
                 if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
                     raise UsageError(
@@ -256,19 +261,25 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
             for key, value in options.items():
                 if lookahead is None:
                     raise UsageError(f"{where}: {key} of {name!r} needs a lookahead")
-                if key == "top_k" and (
-                    isinstance(value, bool) or not isinstance(value, int) or value < 1
+                least = _GUIDED_COUNTS.get(key)
+                if least is not None and (
+                    isinstance(value, bool) or not isinstance(value, int) or value < least
                 ):
                     raise UsageError(
-                        f"{where}: top_k of {name!r} must be an integer >= 1, got {value!r}"
+                        f"{where}: {key} of {name!r} must be an integer >= {least}, got {value!r}"
                     )
-                if key != "top_k" and not isinstance(value, bool):
+                if least is None and not isinstance(value, bool):
                     raise UsageError(
                         f"{where}: {key} of {name!r} must be true or false, got {value!r}"
                     )
                 params[key] = value
             if params.get("rehearse") and params.get("replan"):
                 raise UsageError(f"{where}: {name!r} cannot both rehearse and replan")
+            if "improve" in params and params.get("first_found", True):
+                raise UsageError(
+                    f"{where}: improve of {name!r} bounds a branch and bound: it needs "
+                    "first_found: false"
+                )
         env_kwargs = e.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise UsageError(f"{where}: env_kwargs of {name!r} must be a mapping")
@@ -294,29 +305,49 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
     return cfg
 
 
-def _agent_run(params: dict, pretrained_dir, where: str) -> Path:
-    """The run directory of an ``agent`` entry: ``{pretrained: ENV_ID}`` or ``{run: DIR}`` (its
-    optional ``lookahead`` and :data:`GUIDED_OPTIONS` taken off)."""
+def _parse_agent_runs(params: dict, pretrained_dir, where: str) -> list[Path]:
+    """The run directories of an ``agent`` entry: ``{pretrained: ENV_ID}``, ``{run: DIR}`` or
+    ``{run: [DIR, DIR, ...]}`` (an ensemble, :class:`~wag_gym.evaluation.sb3.AgentEnsemble`),
+    its optional ``lookahead`` and :data:`GUIDED_OPTIONS` taken off."""
     from agents import PRETRAINED_DIR
     from wag_gym.evaluation.config import UsageError
 
     if set(params) == {"pretrained"}:
-        return Path(pretrained_dir or PRETRAINED_DIR) / str(params["pretrained"])
+        return [Path(pretrained_dir or PRETRAINED_DIR) / str(params["pretrained"])]
     if set(params) == {"run"}:
-        return Path(params["run"])
+        run = params["run"]
+        if isinstance(run, list):
+            if len(run) < 2 or not all(isinstance(r, str) for r in run):
+                raise UsageError(
+                    f"{where}: an ensemble's run must list two or more run directories, got {run!r}"
+                )
+            return [Path(r) for r in run]
+        return [Path(run)]
     raise UsageError(
-        f"{where}: an agent entry takes params {{pretrained: ID}} or {{run: DIR}}, and optionally "
-        f"lookahead: N and {', '.join(GUIDED_OPTIONS)}; got {sorted(params)}"
+        f"{where}: an agent entry takes params {{pretrained: ID}}, {{run: DIR}} or {{run: [DIR, "
+        f"...]}} (an ensemble), and optionally lookahead: N and {', '.join(GUIDED_OPTIONS)}; got "
+        f"{sorted(params)}"
     )
+
+
+def agent_runs(entry: dict) -> list[Path]:
+    """The run directories of a normalised ``agent`` entry (two or more for an ensemble)."""
+    run = entry["params"]["run"]
+    return [Path(r) for r in run] if isinstance(run, list) else [Path(run)]
 
 
 def _policy(entry: dict, seed: int | None):
     """A fresh policy of a config entry, with ``seed`` (None: the entry has no seeds)."""
     from baselines.policies import GuidedPolicy, make_policy
-    from wag_gym.evaluation.sb3 import load_agent
+    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent
 
     if entry["kind"] == "agent":
-        agent = load_agent(entry["params"]["run"], name=entry["name"])
+        runs = agent_runs(entry)
+        if len(runs) == 1:
+            agent = load_agent(runs[0], name=entry["name"])
+        else:
+            members = [load_agent(run, name=f"{entry['name']} ({run})") for run in runs]
+            agent = AgentEnsemble(members, name=entry["name"])
         if "lookahead" not in entry["params"]:
             return agent
         options = {key: entry["params"][key] for key in GUIDED_OPTIONS if key in entry["params"]}
@@ -368,8 +399,11 @@ def episode_units(cfg: dict) -> list:
     for entry in cfg["policies"]:
         extra = {}
         if entry["kind"] == "agent":
-            model = Path(entry["params"]["run"]) / "model.zip"
-            extra["model_sha256"] = file_sha256(model) if model.is_file() else ""
+            shas = []
+            for run in agent_runs(entry):
+                model = run / "model.zip"
+                shas.append(file_sha256(model) if model.is_file() else "")
+            extra["model_sha256"] = shas[0] if len(shas) == 1 else shas
         for seed in entry["seeds"] if entry["seeds"] is not None else [None]:
             for task in [None, *cfg["task_seeds"]]:
                 for env_seed in cfg["env_seeds"] or [None]:
@@ -591,14 +625,24 @@ def describe_entry(entry: dict) -> str:
     from wag_gym.evaluation.sb3 import read_run_config
 
     if entry["kind"] == "agent":
-        c = read_run_config(entry["params"]["run"])
-        taught = c.get("imitation")
-        how = (
-            f"behaviour-cloned on {taught['decisions']} decisions (`{taught['config']}`)"
-            if taught
-            else f"{c.get('num_timesteps', c.get('timesteps'))} steps"
-        )
-        text = f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, {how}"
+        configs = [read_run_config(run) for run in agent_runs(entry)]
+        c = configs[0]
+
+        def how(c: dict) -> str:
+            taught = c.get("imitation")
+            if taught:
+                return f"behaviour-cloned on {taught['decisions']} decisions (`{taught['config']}`)"
+            return f"{c.get('num_timesteps', c.get('timesteps'))} steps"
+
+        if len(configs) == 1:
+            text = f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, {how(c)}"
+        else:
+            seeds = ", ".join(str(x["seed"]) for x in configs)
+            hows = "; ".join(dict.fromkeys(how(x) for x in configs))
+            text = (
+                f"ensemble of {len(configs)} agents (their mean probabilities): {c['algo']} "
+                f"trained on {c['env_id']}, seeds {seeds}, {hows}"
+            )
         if "lookahead" in entry["params"]:
             text += f", with a lookahead of {entry['params']['lookahead']} model segments"
             text += " rehearsed in PyBullet" if entry["params"].get("rehearse") else ""
@@ -606,6 +650,8 @@ def describe_entry(entry: dict) -> str:
                 text += f", the agent's top {entry['params']['top_k']} actions per decision"
             if entry["params"].get("first_found") is False:
                 text += ", the cheapest plan found within it (branch and bound)"
+            if entry["params"].get("improve") is not None:
+                text += f", at most {entry['params']['improve']} of them after the first plan"
             if entry["params"].get("replan"):
                 text += ", searched again from the current state at every decision"
     else:

@@ -11,7 +11,7 @@ from baselines.search import _fraction_action, decision_search, redundant
 from wag_gym.envs.encodings import decode_discrete, native_action_of
 from wag_gym.evaluation.harness import evaluate
 from wag_gym.evaluation.policy import native_action
-from wag_gym.evaluation.sb3 import SB3Policy, load_agent
+from wag_gym.evaluation.sb3 import AgentEnsemble, SB3Policy, load_agent
 from wag_gym.modes import decode_mode
 
 ENV = "WholeArmGraspDexterous-v0"
@@ -22,6 +22,13 @@ def shipped():
     from agents import PRETRAINED_DIR
 
     return load_agent(PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0", name="shipped")
+
+
+@pytest.fixture(scope="module")
+def mismatch_agent():
+    from agents import PRETRAINED_DIR
+
+    return load_agent(PRETRAINED_DIR / "WholeArmGraspDexterousMismatchDiscrete-v0", name="other")
 
 
 def _same(a, b) -> bool:
@@ -131,6 +138,68 @@ def test_a_beam_of_one_is_the_agent_and_a_wider_one_keeps_to_its_top_actions(shi
     assert terminated and info["is_success"]
 
 
+def test_improve_bounds_the_branch_and_bound_after_the_beams_first_plan(shipped):
+    """Task 48 with the top-5 beam: the first plan is found at 53 evaluations. The branch and
+    bound with ``improve=0`` is that plan; with ``improve=20`` it solves 20 segments more and
+    keeps a plan at most as dear."""
+    first = GuidedPolicy(shipped, max_evaluations=400, top_k=5)
+    evaluate(first, ENV, [48], physics="model")
+    zero = GuidedPolicy(shipped, max_evaluations=400, top_k=5, first_found=False, improve=0)
+    evaluate(zero, ENV, [48], physics="model")
+    assert zero.n_evaluations == first.n_evaluations == 53
+    assert all(_same(x, y) for x, y in zip(zero.result.actions, first.result.actions))
+    some = GuidedPolicy(shipped, max_evaluations=400, top_k=5, first_found=False, improve=20)
+    (record,) = evaluate(some, ENV, [48], physics="model")
+    assert some.n_evaluations == 73 and some.name.endswith("(top 5), improving 20")
+    assert record.success and some.result.cost <= first.result.cost
+
+
+def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_agent):
+    """Two copies of one agent rank as the agent; two agents rank every allowed action by the
+    mean of their masked probabilities, where their own second choices differ (task 48); the
+    lookahead's beam of one replays the ensemble's own plan (task 4)."""
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 48})
+    twice = AgentEnsemble([shipped, shipped])
+    own = shipped.action_ranking(obs, env)
+    assert all(_same(x, y) for x, y in zip(twice.action_ranking(obs, env), own, strict=True))
+    pair = AgentEnsemble([shipped, mismatch_agent], name="pair")
+    masks = shipped.encoding_masks(env)
+    mean = (shipped.action_probs(obs, masks) + mismatch_agent.action_probs(obs, masks)) / 2
+    ranked = pair.action_ranking(obs, env)
+    assert len(ranked) == int(masks.sum())
+    assert all(_same(x, y) for x, y in zip(ranked, shipped.rank(mean, masks), strict=True))
+    own = [shipped.action_ranking(obs, env)[1], mismatch_agent.action_ranking(obs, env)[1]]
+    assert not _same(*own) and _same(pair.act(obs, env), ranked[0])
+    alone = evaluate(pair, ENV, [4], physics="model")[0]
+    guided = GuidedPolicy(pair, max_evaluations=10, top_k=1)
+    (record,) = evaluate(guided, ENV, [4], physics="model")
+    assert guided.name == "pair + lookahead 10 (top 1)" and guided.result.found
+    assert (record.modes, record.switch_times, record.cost) == (
+        alone.modes,
+        alone.switch_times,
+        alone.cost,
+    )
+
+
+def test_an_ensemble_refuses_what_it_cannot_average(shipped):
+    from stable_baselines3 import A2C
+
+    with pytest.raises(ValueError, match="at least two agents, got 1"):
+        AgentEnsemble([shipped])
+    box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
+    a2c = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0), name="a2c")
+    with pytest.raises(ValueError, match="deterministic MaskablePPO of the discrete encoding, "
+                                         "got 'a2c'"):  # fmt: skip
+        AgentEnsemble([shipped, a2c])
+    from agents import PRETRAINED_DIR
+
+    plain = load_agent(PRETRAINED_DIR / "WholeArmGraspDiscrete-v0", name="plain")
+    shown = "share the encoding: 'shipped' has 5 time bins and null levels \\(-1.0, 0.0, 1.0\\)"
+    with pytest.raises(ValueError, match=shown + ", 'plain' 5 and None"):
+        AgentEnsemble([shipped, plain])
+
+
 def test_the_rehearsed_lookahead_replays_only_plans_pybullet_executes(shipped):
     """Task 4: the agent's own plan passes its one rehearsal and is replayed, to the goal in
     PyBullet. Task 5: every plan the 200-segment search finds in the model fails in PyBullet
@@ -204,6 +273,10 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, replan="yes")
     with pytest.raises(ValueError, match="rehearse and replan exclude each other"):
         GuidedPolicy(shipped, rehearse=True, replan=True)
+    with pytest.raises(ValueError, match="needs first_found=False, got improve=5 with first_f"):
+        GuidedPolicy(shipped, improve=5)
+    with pytest.raises(ValueError, match="improve must be an integer >= 0, got -1"):
+        GuidedPolicy(shipped, first_found=False, improve=-1)
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -249,7 +322,34 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
     (e,) = load_benchmark_config(config)["policies"]
     assert not _policy(e, None).first_found
     assert describe_entry(e).endswith("the cheapest plan found within it (branch and bound)")
+    config.write_text(
+        f"env: {ENV}\npolicies:\n  - {entry}, lookahead: 30, first_found: false, improve: 4}}}}\n"
+    )
+    (e,) = load_benchmark_config(config)["policies"]
+    assert _policy(e, None).improve == 4
+    assert describe_entry(e).endswith("(branch and bound), at most 4 of them after the first plan")
+    from agents import PRETRAINED_DIR
+
+    runs = [str(PRETRAINED_DIR / f"WholeArmGraspDexterous{m}Discrete-v0") for m in ("", "Mismatch")]
+    config.write_text(
+        f"env: {ENV}\npolicies:\n  - {{name: pair, kind: agent, params: {{run: [{runs[0]}, "
+        f"{runs[1]}], lookahead: 30}}}}\n"
+    )
+    (e,) = load_benchmark_config(config)["policies"]
+    policy = _policy(e, None)
+    assert isinstance(policy.agent, AgentEnsemble) and len(policy.agent.members) == 2
+    assert describe_entry(e).startswith("ensemble of 2 agents (their mean probabilities)")
     for bad, message in (
+        (f"run: [{runs[0]}]", "an ensemble's run must list two or more run directories"),
+        ("run: [1, 2]", "an ensemble's run must list two or more run directories, got \\[1, 2\\]"),
+    ):
+        bad_entry = f"{{name: x, kind: agent, params: {{{bad}}}}}"
+        config.write_text(f"env: {ENV}\npolicies:\n  - {bad_entry}\n")
+        with pytest.raises(ValueError, match=message):
+            load_benchmark_config(config)
+    for bad, message in (
+        ("lookahead: 30, first_found: false, improve: -1", "improve of 'guided' must be an int"),
+        ("lookahead: 30, improve: 4", "improve of 'guided' bounds a branch and bound: it needs"),
         ("lookahead: 30, rehearse: 1", "rehearse of 'guided' must be true or false"),
         ("rehearse: true", "rehearse of 'guided' needs a lookahead"),
         ("lookahead: 30, replan: 2", "replan of 'guided' must be true or false"),

@@ -153,6 +153,30 @@ def test_the_budget_and_first_found_stop_it():
     assert cut.n_evaluations == 3 and not cut.complete
 
 
+def test_improve_bounds_the_branch_and_bound_after_its_first_plan():
+    env = _model()
+    first = decision_search(env, grid=0.5, first_found=True)
+    best = decision_search(env, grid=0.5)
+    assert best.n_evaluations > first.n_evaluations + 10 and best.cost < first.cost
+    zero = decision_search(env, grid=0.5, improve=0)
+    assert (zero.modes, zero.cost, zero.n_evaluations) == (
+        first.modes,
+        first.cost,
+        first.n_evaluations,
+    )
+    some = decision_search(env, grid=0.5, improve=10)
+    assert some.n_evaluations == first.n_evaluations + 10 and not some.complete
+    assert best.cost <= some.cost < first.cost
+    roomy = decision_search(env, grid=0.5, improve=10_000)
+    assert (roomy.modes, roomy.cost, roomy.n_evaluations) == (
+        best.modes,
+        best.cost,
+        best.n_evaluations,
+    )
+    capped = decision_search(env, grid=0.5, improve=10_000, max_evaluations=5)
+    assert capped.n_evaluations == 5
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
@@ -161,6 +185,8 @@ def test_the_budget_and_first_found_stop_it():
         ({"null_levels": (2.0,)}, "null_levels must be numbers in \\[-1, 1\\], got \\[2.0\\]"),
         ({"null_levels": ()}, "null_levels"),
         ({"max_evaluations": 0}, "max_evaluations must be a positive integer, got 0"),
+        ({"improve": -1}, "improve must be an integer >= 0 or None, got -1"),
+        ({"improve": 2.5}, "improve must be an integer >= 0 or None, got 2.5"),
     ],
 )
 def test_bad_arguments_raise_clear_errors(kwargs, match):

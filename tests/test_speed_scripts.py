@@ -36,15 +36,20 @@ def test_inverse_and_planner_speed_run():
 
 
 def test_decision_speed_reports_every_policy_and_its_ratio(tmp_path):
+    from agents import PRETRAINED_DIR
+
     figures = tmp_path / "decisions.json"
+    pair = ",".join(str(PRETRAINED_DIR / f"WholeArmGraspDexterous{m}Discrete-v0")
+                    for m in ("", "Mismatch"))  # fmt: skip
     _run("-m", "experiments.speed.decisions", "--tasks", "1", "--planner-seeds", "0",
-         "--it-max", "1", "--lookahead", "2", "--beam", "3:2", "--bound", "4:2",
-         "--json", str(figures))  # fmt: skip
+         "--it-max", "1", "--lookahead", "2", "--beam", "3:2", "--bound", "4:2", "4:2:1",
+         "--ensemble", pair, "--json", str(figures))  # fmt: skip
     out = json.loads(figures.read_text())
-    agent = "shipped agent"
-    labels = {"warm-up (fixed-4)", "planner-1 seed 0", agent, f"{agent} + lookahead 2",
-              f"{agent} + lookahead 3 (top 2)",
-              f"{agent} + branch and bound 4 (top 2)"}  # fmt: skip
+    labels = {"warm-up (fixed-4)", "planner-1 seed 0"}
+    for agent in ("shipped agent", f"ensemble ({pair.replace(',', ', ')})"):
+        labels |= {agent, f"{agent} + lookahead 2", f"{agent} + lookahead 3 (top 2)",
+                   f"{agent} + branch and bound 4 (top 2)",
+                   f"{agent} + branch and bound 4 (top 2, improving 1)"}  # fmt: skip
     assert set(out["rows"]) == labels and out["tasks"] == [1]
     for row in out["rows"].values():
         assert row["ratio"] == out["planner_time"] / row["time"] and row["success"] in (0, 1)

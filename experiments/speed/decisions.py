@@ -1,7 +1,8 @@
 """Decision time per task on the dexterous tier: the planner against the agents, on one core.
 
     python -m experiments.speed.decisions [--tasks N] [--planner-seeds 0 1 2] [--it-max 10]
-        [--lookahead 20 200] [--beam 20:2 200:5] [--bound 60:3] [--agent DIR ...] [--json FILE]
+        [--lookahead 20 200] [--beam 20:2 200:5] [--bound 60:3 60:3:10] [--agent DIR ...]
+        [--ensemble DIR,DIR,... ...] [--json FILE]
 
 Issue 14's target: the best agent decides at least 100 times faster per task than the paper's
 planner at ``it_max = 10``. Both plan on the model (the agents' lookahead searches it; the
@@ -14,8 +15,11 @@ planner's mean over it. The policies: ``planner-{it_max}`` per seed, and per age
 and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), with each
 ``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``) and
 with each ``--bound BUDGET:K`` (the same beam searched for the cheapest plan within the budget,
-``first_found=False``: branch and bound). ``--beam 10:1`` solves the agent's own plan once in the
-model and nothing else: the least time any lookahead takes, so its ratio bounds theirs.
+``first_found=False``: branch and bound; ``BUDGET:K:E`` stops it ``E`` segments after its first
+plan, ``improve``). ``--beam 10:1`` solves the agent's own plan once in the model and nothing
+else: the least time any lookahead takes, so its ratio bounds theirs. Each ``--ensemble`` is one
+more agent: the runs it lists, comma-separated, as an
+:class:`~wag_gym.evaluation.sb3.AgentEnsemble`.
 """
 
 from __future__ import annotations
@@ -49,14 +53,15 @@ def run(
     lookahead: tuple[int, ...] = (20, 200),
     agents: tuple[str, ...] = (),
     beams: tuple[tuple[int, int], ...] = (),
-    bounds: tuple[tuple[int, int], ...] = (),
+    bounds: tuple[tuple[int, ...], ...] = (),
+    ensembles: tuple[tuple[str, ...], ...] = (),
 ) -> dict:
     """Time every policy on the held-out tier tasks; returns ``{label: {time, success}}`` and the
     planner's mean time over each policy's (``ratio``)."""
     from agents import PRETRAINED_DIR
     from baselines.policies import GuidedPolicy, make_policy
     from wag_gym.envs.task_family import dexterous_split
-    from wag_gym.evaluation.sb3 import load_agent
+    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent
 
     tasks = list(dexterous_split("held_out"))[:n_tasks]
     rows: dict[str, dict] = {}
@@ -72,17 +77,22 @@ def run(
         measure(f"planner-{it_max} seed {seed}", make_policy("planner", it_max=it_max, seed=seed))
     runs = [("shipped agent", PRETRAINED_DIR / "WholeArmGraspDexterousDiscrete-v0")]
     runs += [(str(path), Path(path)) for path in agents]
-    for name, path in runs:
-        agent = load_agent(path, name=name)
+    loaded = [(name, load_agent(path, name=name)) for name, path in runs]
+    for members in ensembles:
+        name = f"ensemble ({', '.join(members)})"
+        loaded.append((name, AgentEnsemble([load_agent(m, name=m) for m in members], name=name)))
+    for name, agent in loaded:
         measure(name, agent)
         for budget in lookahead:
             measure(f"{name} + lookahead {budget}", GuidedPolicy(agent, max_evaluations=budget))
         for budget, k in beams:
             beam = GuidedPolicy(agent, max_evaluations=budget, top_k=k)
             measure(f"{name} + lookahead {budget} (top {k})", beam)
-        for budget, k in bounds:
-            bound = GuidedPolicy(agent, max_evaluations=budget, top_k=k, first_found=False)
-            measure(f"{name} + branch and bound {budget} (top {k})", bound)
+        for budget, k, *improve in bounds:
+            bound = GuidedPolicy(agent, max_evaluations=budget, top_k=k, first_found=False,
+                                 improve=improve[0] if improve else None)  # fmt: skip
+            more = f", improving {improve[0]}" if improve else ""
+            measure(f"{name} + branch and bound {budget} (top {k}{more})", bound)
     planner = float(np.mean([rows[f"planner-{it_max} seed {s}"]["time"] for s in planner_seeds]))
     for row in rows.values():
         row["ratio"] = planner / max(row["time"], 1e-9)
@@ -98,22 +108,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lookahead", type=int, nargs="*", default=[20, 200])
     parser.add_argument("--beam", nargs="*", default=[], metavar="BUDGET:K",
                         help="a lookahead over the agent's K most probable actions")  # fmt: skip
-    parser.add_argument("--bound", nargs="*", default=[], metavar="BUDGET:K",
-                        help="the beam searched for the cheapest plan in the budget")  # fmt: skip
+    parser.add_argument("--bound", nargs="*", default=[], metavar="BUDGET:K[:E]",
+                        help="the beam searched for the cheapest plan in the budget (E: at most "
+                             "E segments after the first plan)")  # fmt: skip
     parser.add_argument("--agent", action="append", default=[], help="an agent run directory")
+    parser.add_argument("--ensemble", action="append", default=[], metavar="DIR,DIR,...",
+                        help="an ensemble of these agent run directories")  # fmt: skip
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args(argv)
     pairs = {}
-    for flag, values in (("--beam", args.beam), ("--bound", args.bound)):
+    for flag, values, forms in (("--beam", args.beam, "BUDGET:K pairs"),
+                                ("--bound", args.bound, "BUDGET:K or BUDGET:K:E")):  # fmt: skip
         try:
             pairs[flag] = tuple(tuple(int(v) for v in b.split(":")) for b in values)
-            if any(len(b) != 2 or min(b) < 1 for b in pairs[flag]):
+            longest = 3 if flag == "--bound" else 2
+            if any(not 2 <= len(b) <= longest or min(b[:2]) < 1 or min(b) < 0
+                   for b in pairs[flag]):  # fmt: skip
                 raise ValueError
         except ValueError:
-            parser.error(f"{flag} takes BUDGET:K pairs of integers >= 1, got {values}")
+            parser.error(f"{flag} takes {forms} of integers (BUDGET, K >= 1, E >= 0), got {values}")
+    ensembles = tuple(tuple(e.split(",")) for e in args.ensemble)
+    if any(len(e) < 2 for e in ensembles):
+        parser.error(f"--ensemble takes two or more comma-separated run directories, got "
+                     f"{args.ensemble}")  # fmt: skip
     print(f"pinned to core {pin_to_one_core()}", flush=True)
     out = run(args.tasks, tuple(args.planner_seeds), args.it_max, tuple(args.lookahead),
-              tuple(args.agent), pairs["--beam"], pairs["--bound"])  # fmt: skip
+              tuple(args.agent), pairs["--beam"], pairs["--bound"], ensembles)  # fmt: skip
     print(f"planner-{args.it_max}: {out['planner_time']:.3f} s per task (mean over its seeds)")
     for label, row in out["rows"].items():
         if label.startswith(("planner-", "warm-up")):

@@ -8,7 +8,7 @@
   config: ``algo``, ``env_id``, ...), ``versions.json``; :func:`save_run` writes it,
   :func:`load_agent` reads it back as a harness policy;
 * :class:`SB3Policy` - a model as a :class:`~wag_gym.evaluation.policy.Policy` on the native
-  environment.
+  environment; :class:`AgentEnsemble` - several of them as one (their mean probabilities).
 
 torch and SB3 are imported only when a model is built or loaded (``pip install wag_gym[agents]``),
 so the environment and the baselines work without them.
@@ -44,6 +44,7 @@ __all__ = [
     "get_algo",
     "canonical_id",
     "SB3Policy",
+    "AgentEnsemble",
     "sibling_path",
     "write_run_info",
     "save_run",
@@ -321,6 +322,28 @@ class SB3Policy:
             ValueError: for a model that is not a deterministic maskable agent of the discrete
                 encoding (only its distribution over a finite action set gives an order).
         """
+        masks = self.encoding_masks(env)
+        return self.rank(self.action_probs(obs, masks), masks)
+
+    def encoding_masks(self, env) -> np.ndarray:
+        """The env's mode masks over the discrete encoding's actions (repeated per time bin and
+        null level)."""
+        return np.repeat(
+            np.asarray(env.action_masks(), dtype=bool),
+            self.bins * (len(self.null_levels or ()) or 1),
+        )
+
+    def action_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """The masked probabilities of the discrete encoding's actions at ``obs``.
+
+        Args:
+            obs: The observation (raw; normalised here when the run was trained so).
+            masks: :meth:`encoding_masks` of the env.
+
+        Raises:
+            ValueError: for a model that is not a deterministic maskable agent of the discrete
+                encoding.
+        """
         if not self._forward:
             raise ValueError(
                 f"action_ranking needs a deterministic MaskablePPO of the discrete encoding, got "
@@ -328,11 +351,11 @@ class SB3Policy:
             )
         if self.obs_normalizer is not None:
             obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
-        masks = np.repeat(
-            np.asarray(env.action_masks(), dtype=bool),
-            self.bins * (len(self.null_levels or ()) or 1),
-        )
-        probs = self._masked_probs(obs, masks)
+        return self._masked_probs(obs, masks)
+
+    def rank(self, probs: np.ndarray, masks: np.ndarray) -> list:
+        """The allowed actions of the discrete encoding by ``probs``, most probable first (ties
+        in index order), as native actions."""
         order = np.argsort(-probs, kind="stable")[: int(masks.sum())]
         return [self._native(*self._decode(int(a), self.bins, self.null_levels)) for a in order]
 
@@ -359,6 +382,65 @@ class SB3Policy:
             logits = logits.view(-1, policy.action_dist.action_dim)
             dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
             return dist.probs.numpy()[0]
+
+
+class AgentEnsemble:
+    """Several agents of one discrete encoding as one: the mean of their masked probabilities.
+
+    Each member is a deterministic discrete ``MaskablePPO`` (:meth:`SB3Policy.action_probs`),
+    e.g. the clones of one config taught from different seeds. The ensemble ranks the allowed
+    actions by the members' mean probability (ties in index order) and acts by the first, so a
+    :class:`baselines.policies.GuidedPolicy` searches the actions the members agree on first.
+    The masks are computed once per decision; each member runs its own forward pass.
+
+    Args:
+        members: Two or more :class:`SB3Policy` of the same encoding (time bins and null
+            levels).
+        name: Name in tables.
+
+    Raises:
+        ValueError: for fewer than two members, a member that is not a deterministic maskable
+            agent of the discrete encoding, or members of different encodings.
+    """
+
+    def __init__(self, members, name: str = "ensemble") -> None:
+        members = list(members)
+        if len(members) < 2:
+            raise ValueError(f"an ensemble needs at least two agents, got {len(members)}")
+        for m in members:
+            if not getattr(m, "_forward", False):
+                raise ValueError(
+                    f"an ensemble member must be a deterministic MaskablePPO of the discrete "
+                    f"encoding, got {getattr(m, 'name', type(m).__name__)!r}"
+                )
+        lead = members[0]
+        for m in members[1:]:
+            if (m.bins, m.null_levels) != (lead.bins, lead.null_levels):
+                raise ValueError(
+                    f"ensemble members must share the encoding: {lead.name!r} has {lead.bins} time "
+                    f"bins and null levels {lead.null_levels}, {m.name!r} {m.bins} and "
+                    f"{m.null_levels}"
+                )
+        self.members = members
+        self.name = name
+        self.n_evaluations: int | None = None
+        self.planned_cost: float | None = None
+
+    def reset(self, env) -> None:
+        for m in self.members:
+            m.reset(env)
+
+    def action_ranking(self, obs: np.ndarray, env) -> list:
+        """The allowed actions by the members' mean probability, most probable first, as native
+        actions (:meth:`SB3Policy.action_ranking` of the mean)."""
+        lead = self.members[0]
+        masks = lead.encoding_masks(env)
+        probs = np.mean([m.action_probs(obs, masks) for m in self.members], axis=0)
+        return lead.rank(probs, masks)
+
+    def act(self, obs: np.ndarray, env):
+        """The most probable allowed action of the members' mean."""
+        return self.action_ranking(obs, env)[0]
 
 
 def _is_hybrid_box(space) -> bool:
