@@ -61,6 +61,21 @@ sections:
       - {name: model clone 0 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
       - {name: model clone 1 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
       - {name: model clone 2 + lookahead 200 top 5 re-planned, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5, replan: true}, env_kwargs: {feedback: fallback}}
+      # the branch and bound stopped 10 segments after its first plan (GuidedPolicy improve): the
+      # first-found beam's plan, made cheaper within a bounded time
+      - {name: model clone 0 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
+      - {name: model clone 1 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
+      - {name: model clone 2 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
+      # the three model clones as one agent (wag_gym.evaluation.sb3.AgentEnsemble: their mean
+      # probabilities), alone and with the same searches
+      - {name: model ensemble, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2]}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + lookahead 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + branch and bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + branch and bound 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      # the open-loop plans replayed in closed loop: each segment of the plan made at reset solved
+      # again from PyBullet's measured state (feedback: fallback), without re-planning
+      - {name: planner-10 replayed closed loop, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      - {name: model clone 2 + branch and bound 60 top 3 replayed closed loop, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: fallback}}
     reference: planner-10
     # each policy's cost against the closed-loop re-planner's on the episodes both solve
     versus: [receding-10-fallback]

@@ -76,6 +76,18 @@ policies:
   - {name: grasp clone 1 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_1, lookahead: 60, top_k: 3, first_found: false}}
   - {name: grasp clone 2 + branch and bound 60 top 3, kind: agent, params: {run: runs/clone_agent_grasps/seed_2, lookahead: 60, top_k: 3, first_found: false}}
 
+  # the branch and bound stopped 10 segments after its first plan (GuidedPolicy improve): the
+  # first-found beam's plan, made cheaper within a bounded time
+  - {name: model clone 0 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 60, top_k: 3, first_found: false, improve: 10}}
+  - {name: model clone 1 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 60, top_k: 3, first_found: false, improve: 10}}
+  - {name: model clone 2 + branch and bound 60 top 3 improving 10, kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false, improve: 10}}
+  # the three model clones as one agent (wag_gym.evaluation.sb3.AgentEnsemble: their mean
+  # probabilities), alone and with the same searches
+  - {name: model ensemble, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2]}}
+  - {name: model ensemble + lookahead 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}}
+  - {name: model ensemble + branch and bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}}
+  - {name: model ensemble + branch and bound 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false}}
+
 reference: exhaustive
 # each policy's cost against the paper's planner at it_max 10 on the episodes both solve
 versus: [planner-10]
