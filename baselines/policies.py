@@ -738,7 +738,8 @@ class GuidedPolicy(_ReplayPolicy):
 
     Args:
         agent: A policy with ``action_ranking(obs, env)`` (a deterministic discrete
-            ``MaskablePPO`` of :func:`~wag_gym.evaluation.sb3.load_agent`) and ``act``.
+            ``MaskablePPO`` of :func:`~wag_gym.evaluation.sb3.load_agent`, or an
+            :class:`~wag_gym.evaluation.sb3.AgentEnsemble` of them) and ``act``.
         max_evaluations: Segments the search may solve per episode, >= 1.
         first_found: Replay the first plan found; else the cheapest found within the budget
             (branch and bound over the agent's actions).

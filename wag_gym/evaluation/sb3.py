@@ -325,6 +325,12 @@ class SB3Policy:
         masks = self.encoding_masks(env)
         return self.rank(self.action_probs(obs, masks), masks)
 
+    @property
+    def rankable(self) -> bool:
+        """Whether the agent has :meth:`action_probs` and :meth:`action_ranking`: a deterministic
+        ``MaskablePPO`` of the discrete encoding."""
+        return self._forward
+
     def encoding_masks(self, env) -> np.ndarray:
         """The env's mode masks over the discrete encoding's actions (repeated per time bin and
         null level)."""
@@ -344,7 +350,7 @@ class SB3Policy:
             ValueError: for a model that is not a deterministic maskable agent of the discrete
                 encoding.
         """
-        if not self._forward:
+        if not self.rankable:
             raise ValueError(
                 f"action_ranking needs a deterministic MaskablePPO of the discrete encoding, got "
                 f"{type(self.model).__name__} with the {self.encoding} encoding"
@@ -408,7 +414,7 @@ class AgentEnsemble:
         if len(members) < 2:
             raise ValueError(f"an ensemble needs at least two agents, got {len(members)}")
         for m in members:
-            if not getattr(m, "_forward", False):
+            if not getattr(m, "rankable", False):
                 raise ValueError(
                     f"an ensemble member must be a deterministic MaskablePPO of the discrete "
                     f"encoding, got {getattr(m, 'name', type(m).__name__)!r}"
