@@ -315,8 +315,16 @@ def test_subproc_workers_ignore_sigint_and_the_learner_does_not(tiny_run, monkey
         envs.make_train_env("WholeArmGraspDiscrete-v0", n_envs, 0, settings)
     assert [kw["env_kwargs"]["ignore_sigint"] for kw in seen] == [True, False, False]
     assert seen[0]["vec_env_cls"] is SubprocVecEnv and seen[2]["vec_env_cls"] is DummyVecEnv
-    envs.make_env("WholeArmGraspDiscrete-v0", physics="model").close()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # from the default handler (whatever an earlier test's libraries left in this process), the
+    # learner's own env leaves it in place
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        envs.make_env("WholeArmGraspDiscrete-v0", physics="model").close()
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        envs.make_env("WholeArmGraspDiscrete-v0", physics="model", ignore_sigint=True).close()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # what a worker asks for
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @pytest.mark.parametrize(
