@@ -628,11 +628,11 @@ def describe_entry(entry: dict) -> str:
         configs = [read_run_config(run) for run in agent_runs(entry)]
         c = configs[0]
 
-        def how(c: dict) -> str:
-            taught = c.get("imitation")
+        def how(run_config: dict) -> str:
+            taught = run_config.get("imitation")
             if taught:
                 return f"behaviour-cloned on {taught['decisions']} decisions (`{taught['config']}`)"
-            return f"{c.get('num_timesteps', c.get('timesteps'))} steps"
+            return f"{run_config.get('num_timesteps', run_config.get('timesteps'))} steps"
 
         if len(configs) == 1:
             text = f"agent: {c['algo']} trained on {c['env_id']}, seed {c['seed']}, {how(c)}"

@@ -169,8 +169,8 @@ def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_age
     ranked = pair.action_ranking(obs, env)
     assert len(ranked) == int(masks.sum())
     assert all(_same(x, y) for x, y in zip(ranked, shipped.rank(mean, masks), strict=True))
-    own = [shipped.action_ranking(obs, env)[1], mismatch_agent.action_ranking(obs, env)[1]]
-    assert not _same(*own) and _same(pair.act(obs, env), ranked[0])
+    seconds = [shipped.action_ranking(obs, env)[1], mismatch_agent.action_ranking(obs, env)[1]]
+    assert not _same(*seconds) and _same(pair.act(obs, env), ranked[0])
     alone = evaluate(pair, ENV, [4], physics="model")[0]
     guided = GuidedPolicy(pair, max_evaluations=10, top_k=1)
     (record,) = evaluate(guided, ENV, [4], physics="model")

@@ -293,7 +293,10 @@ def test_ctrl_c_saves_a_consistent_run_and_exits_130(tmp_path, capsys, monkeypat
 
 
 def _worker_survives_sigint() -> None:
-    """In a child process: make a worker env, get SIGINT, then step it (exit code 0 if alive)."""
+    """In a child process: make a worker env, get SIGINT, then step it (exit code 0 if alive).
+    The child starts from the default handler, as a terminal's process does (a background job
+    without job control inherits SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     env = envs.make_env("WholeArmGraspDiscrete-v0", ignore_sigint=True, physics="model")
     env.reset(seed=0)
     os.kill(os.getpid(), signal.SIGINT)  # a terminal's Ctrl-C reaches every worker too
@@ -315,8 +318,8 @@ def test_subproc_workers_ignore_sigint_and_the_learner_does_not(tiny_run, monkey
         envs.make_train_env("WholeArmGraspDiscrete-v0", n_envs, 0, settings)
     assert [kw["env_kwargs"]["ignore_sigint"] for kw in seen] == [True, False, False]
     assert seen[0]["vec_env_cls"] is SubprocVecEnv and seen[2]["vec_env_cls"] is DummyVecEnv
-    # from the default handler (whatever an earlier test's libraries left in this process), the
-    # learner's own env leaves it in place
+    # from the default handler (the suite may run with SIGINT ignored, as a background job
+    # without job control), the learner's own env leaves it in place
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         envs.make_env("WholeArmGraspDiscrete-v0", physics="model").close()

@@ -117,16 +117,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args(argv)
     pairs = {}
-    for flag, values, forms in (("--beam", args.beam, "BUDGET:K pairs"),
-                                ("--bound", args.bound, "BUDGET:K or BUDGET:K:E")):  # fmt: skip
+    forms = {"--beam": ("BUDGET:K pairs of integers >= 1", 2),
+             "--bound": ("BUDGET:K or BUDGET:K:E (BUDGET, K >= 1, E >= 0)", 3)}  # fmt: skip
+    for flag, values in (("--beam", args.beam), ("--bound", args.bound)):
+        form, longest = forms[flag]
         try:
             pairs[flag] = tuple(tuple(int(v) for v in b.split(":")) for b in values)
-            longest = 3 if flag == "--bound" else 2
             if any(not 2 <= len(b) <= longest or min(b[:2]) < 1 or min(b) < 0
                    for b in pairs[flag]):  # fmt: skip
                 raise ValueError
         except ValueError:
-            parser.error(f"{flag} takes {forms} of integers (BUDGET, K >= 1, E >= 0), got {values}")
+            parser.error(f"{flag} takes {form}, got {values}")
     ensembles = tuple(tuple(e.split(",")) for e in args.ensemble)
     if any(len(e) < 2 for e in ensembles):
         parser.error(f"--ensemble takes two or more comma-separated run directories, got "
