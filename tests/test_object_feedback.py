@@ -161,3 +161,14 @@ def test_the_feedback_configs_give_every_run_valid_settings():
     study = load_benchmark_config(CONFIG_DIR / "object_feedback_gain.yaml")
     assert {ExecutionSettings.of(e["env_kwargs"].get("execution_settings")).object_gain
             for e in study["policies"]} == {0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0}  # fmt: skip
+    # the study under mismatch chooses on the train split only, the held-out draws' convention
+    under = load_benchmark_config(CONFIG_DIR / "object_feedback_gain_mismatch.yaml")
+    assert {ExecutionSettings.of(e["env_kwargs"].get("execution_settings")).object_gain
+            for e in under["policies"]} == {4.0, 6.0, 8.0}  # fmt: skip
+    held_out = closed_loop["sections"]["mismatch"]
+    assert not set(under["task_seeds"]) & set(held_out["task_seeds"])
+    assert (under["env"], under["env_seeds"], under["env_seed_stride"]) == (
+        held_out["env"],
+        held_out["env_seeds"],
+        held_out["env_seed_stride"],
+    )
