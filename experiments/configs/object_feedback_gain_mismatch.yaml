@@ -16,7 +16,8 @@
 
 env: WholeArmGraspDexterousMismatch-v0
 physics: pybullet
-env_kwargs: {}
+# every plan made at reset and replayed open loop, as the closed-loop config's agents
+env_kwargs: {feedback: open}
 
 task_seeds: train
 env_seeds: [0, 1, 2]
