@@ -10,7 +10,9 @@ that run's planner time). The config names, per point, the benchmark policy and 
 of the timing files. The x axis is the policy's decision time as a fraction of its own timing
 run's planner time (``ratio``: times below the planner), so points of different runs compare.
 The target region is ``ratio >= 100``, a cost ratio within ``cost_target`` of the exhaustive
-search and at or below the planner's, and a success at or above ``success_target``: filled
+search and at or below the planner's ratio to it (a proxy: the benchmark's ``versus`` table
+compares with the planner on the episodes both solve), and a success at or above
+``success_target``: filled
 markers meet the success target, hollow ones do not. Writes ``tradeoff.png`` and
 ``tradeoff.md`` (the points' figures and which targets each meets). Nothing is run; the figure
 is as old as its inputs, whose commits the table names.
