@@ -339,15 +339,14 @@ def agent_runs(entry: dict) -> list[Path]:
 def _policy(entry: dict, seed: int | None):
     """A fresh policy of a config entry, with ``seed`` (None: the entry has no seeds)."""
     from baselines.policies import GuidedPolicy, make_policy
-    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent
+    from wag_gym.evaluation.sb3 import load_agent, load_ensemble
 
     if entry["kind"] == "agent":
         runs = agent_runs(entry)
         if len(runs) == 1:
             agent = load_agent(runs[0], name=entry["name"])
         else:
-            members = [load_agent(run, name=f"{entry['name']} ({run})") for run in runs]
-            agent = AgentEnsemble(members, name=entry["name"])
+            agent = load_ensemble(runs, name=entry["name"])
         if "lookahead" not in entry["params"]:
             return agent
         options = {key: entry["params"][key] for key in GUIDED_OPTIONS if key in entry["params"]}

@@ -61,7 +61,7 @@ def run(
     from agents import PRETRAINED_DIR
     from baselines.policies import GuidedPolicy, make_policy
     from wag_gym.envs.task_family import dexterous_split
-    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent
+    from wag_gym.evaluation.sb3 import load_agent, load_ensemble
 
     tasks = list(dexterous_split("held_out"))[:n_tasks]
     rows: dict[str, dict] = {}
@@ -80,7 +80,7 @@ def run(
     loaded = [(name, load_agent(path, name=name)) for name, path in runs]
     for members in ensembles:
         name = f"ensemble ({', '.join(members)})"
-        loaded.append((name, AgentEnsemble([load_agent(m, name=m) for m in members], name=name)))
+        loaded.append((name, load_ensemble(members, name=name)))
     for name, agent in loaded:
         measure(name, agent)
         for budget in lookahead:

@@ -29,7 +29,14 @@ from experiments.provenance import file_sha256, utc_now
 from wag_gym.cli import ArgumentParser, report, writable_dir
 from wag_gym.evaluation.config import UsageError, load_config
 
-__all__ = ["CONFIG_KEYS", "POINT_KEYS", "load_tradeoff_config", "tradeoff_points", "main"]
+__all__ = [
+    "CONFIG_KEYS",
+    "POINT_KEYS",
+    "load_tradeoff_config",
+    "read_inputs",
+    "tradeoff_points",
+    "main",
+]
 
 DEFAULT_CONFIG = CONFIG_DIR / "tradeoff.yaml"
 #: Keys of the config.
@@ -83,16 +90,28 @@ def load_tradeoff_config(path: str | Path) -> dict:
     return cfg
 
 
-def tradeoff_points(cfg: dict) -> tuple[list[dict], dict]:
+def read_inputs(cfg: dict) -> dict:
+    """The config's files: ``{"benchmark": its summary.json, "timings": {name: its JSON}}``."""
+    return {
+        "benchmark": json.loads(Path(cfg["benchmark"]).read_text()),
+        "timings": {name: json.loads(Path(f).read_text()) for name, f in cfg["timings"].items()},
+    }
+
+
+def tradeoff_points(cfg: dict, inputs: dict) -> tuple[list[dict], dict]:
     """Each point's ``success``, ``cost_ratio`` (to the benchmark's reference), ``ratio``
     (decision time below its run's planner), ``time`` [s] and the targets it meets; and the
     planner's row of the benchmark.
 
+    Args:
+        cfg: :func:`load_tradeoff_config`'s config.
+        inputs: :func:`read_inputs` of it.
+
     Raises:
         UsageError: for a policy or task set the benchmark lacks, or a label a timing file lacks.
     """
-    summary = json.loads(Path(cfg["benchmark"]).read_text())["policies"]
-    timings = {name: json.loads(Path(f).read_text()) for name, f in cfg["timings"].items()}
+    summary = inputs["benchmark"]["policies"]
+    timings = inputs["timings"]
 
     def row(policy: str) -> dict:
         if policy not in summary:
@@ -137,8 +156,8 @@ def tradeoff_points(cfg: dict) -> tuple[list[dict], dict]:
     return points, planner
 
 
-def _markdown(cfg: dict, points: list[dict], planner: dict, figure: str) -> str:
-    meta = json.loads(Path(cfg["benchmark"]).read_text())["meta"]
+def _markdown(cfg: dict, inputs: dict, points: list[dict], planner: dict, figure: str) -> str:
+    meta = inputs["benchmark"]["meta"]
     lines = [
         "# Success, cost and decision time against issue 14's agent targets",
         "",
@@ -148,7 +167,7 @@ def _markdown(cfg: dict, points: list[dict], planner: dict, figure: str) -> str:
         f"task set {cfg['task_set']}",
     ]
     for name, file in cfg["timings"].items():
-        t = json.loads(Path(file).read_text())
+        t = inputs["timings"][name]
         lines.append(
             f"- timing `{name}`: `{file}` (commit {t['machine'].get('commit', '?')}, planner "
             f"{t['planner_time']:.2f} s per task): `{t['command']}`"
@@ -235,12 +254,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         cfg = load_tradeoff_config(args.config)
-        points, planner = tradeoff_points(cfg)
+        inputs = read_inputs(cfg)
+        points, planner = tradeoff_points(cfg, inputs)
         out = writable_dir(args.out)
     except UsageError as exc:
         return report(exc)
     figure = _plot(cfg, points, planner, out / "tradeoff.png")
-    (out / "tradeoff.md").write_text(_markdown(cfg, points, planner, figure.name))
+    (out / "tradeoff.md").write_text(_markdown(cfg, inputs, points, planner, figure.name))
     print(f"wrote {out / 'tradeoff.md'} and {figure}")
     return 0
 

@@ -45,6 +45,7 @@ __all__ = [
     "canonical_id",
     "SB3Policy",
     "AgentEnsemble",
+    "load_ensemble",
     "sibling_path",
     "write_run_info",
     "save_run",
@@ -289,7 +290,7 @@ class SB3Policy:
         if self.maskable:
             masks = native_masks
             if self.encoding == "discrete":
-                masks = np.repeat(masks, self.bins * (len(self.null_levels or ()) or 1))
+                masks = self._per_action(masks)
             kwargs["action_masks"] = masks
         if self._forward:
             action = self._masked_mode(obs, kwargs["action_masks"])
@@ -334,10 +335,11 @@ class SB3Policy:
     def encoding_masks(self, env) -> np.ndarray:
         """The env's mode masks over the discrete encoding's actions (repeated per time bin and
         null level)."""
-        return np.repeat(
-            np.asarray(env.action_masks(), dtype=bool),
-            self.bins * (len(self.null_levels or ()) or 1),
-        )
+        return self._per_action(np.asarray(env.action_masks(), dtype=bool))
+
+    def _per_action(self, native_masks: np.ndarray) -> np.ndarray:
+        """Native mode masks repeated over each mode's actions of the discrete encoding."""
+        return np.repeat(native_masks, self.bins * (len(self.null_levels or ()) or 1))
 
     def action_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
         """The masked probabilities of the discrete encoding's actions at ``obs``.
@@ -580,6 +582,17 @@ def load_agent(run: str | Path, deterministic: bool = True, name: str | None = N
         obs_normalizer=normalizer,
         null_levels=None if levels is None else tuple(float(v) for v in levels),
     )
+
+
+def load_ensemble(runs, name: str = "ensemble") -> AgentEnsemble:
+    """Training runs (:func:`load_agent`, deterministic) as one :class:`AgentEnsemble`; member
+    ``k`` is named ``"{name} ({run})"``.
+
+    Raises:
+        UsageError: when a run is not a run directory.
+        ValueError: when the runs cannot form an ensemble (see :class:`AgentEnsemble`).
+    """
+    return AgentEnsemble([load_agent(run, name=f"{name} ({run})") for run in runs], name=name)
 
 
 def _wag_gym_version() -> str:
