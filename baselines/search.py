@@ -207,6 +207,7 @@ def decision_search(
     first_found: bool = False,
     observer: Callable[[str, float, float, dict], None] | None = None,
     on_state: Callable[[object], None] | None = None,
+    on_children: Callable[[object, list], None] | None = None,
     fractions: Sequence[float] | None = None,
     verify: Callable[[list[NativeAction]], bool] | None = None,
     ranking: Callable[[object], list[NativeAction]] | None = None,
@@ -236,6 +237,11 @@ def decision_search(
             step's info, with the same keys).
         on_state: Called as ``on_state(env)`` with the search's env at every decision state it
             expands, before its children (for statistics; it must not change the env's state).
+        on_children: Called as ``on_children(env, evaluated)`` when the search leaves a decision
+            state it expanded, with the search's env back at that state and ``evaluated`` the
+            ``(action, info)`` of every child it solved there, in search order (``info`` the
+            step's: ``failure_code`` 0 for a feasible segment); the data a critic of the
+            decisions learns from (:mod:`agents.critic`). It must not change the env's state.
         verify: Called as ``verify(actions)`` with every complete plan that would become the
             best; the plan counts only when it returns True (e.g. a :class:`Rehearsal` in
             PyBullet), else it is dropped and counted in ``n_rejected``. Its actions start
@@ -315,12 +321,22 @@ def decision_search(
         t0 = twin.t
         if on_state is not None:
             on_state(twin)
+        evaluated: list = []
+        try:
+            solve_children(path, state, t0, evaluated)
+        finally:
+            if on_children is not None and evaluated:
+                on_children(twin, evaluated)
+
+    def solve_children(path: list, state: dict, t0: float, evaluated: list) -> None:
+        nonlocal stopped
         for mode, action, level, t_end in list(children()):
             if stats["limit"] is not None and stats["evals"] >= stats["limit"]:
                 stopped = True
                 return
             stats["evals"] += 1
             _, _, terminated, _, info = twin.step(action)
+            evaluated.append((action, info))
             if info["failure_code"]:
                 if observer is not None:
                     if t_end is None:

@@ -14,6 +14,8 @@
   the fit, imitation (``results/agent_limits``);
 * :mod:`experiments.clone_agent` - the tier's agent by behaviour cloning of the encoding's
   bound plans on the train split and many wide-family draws (``results/dexterous_clone``);
+* :mod:`experiments.segment_critic` - a critic of the agents' decisions learned from every
+  segment those searches solved, and the agents behind it (``results/segment_critic``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.mismatch_limits` - what limits the closed loop under mismatch: what each

@@ -249,8 +249,16 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
         if e["kind"] == "agent":
             lookahead = params.pop("lookahead", None)
             options = {key: params.pop(key) for key in GUIDED_OPTIONS if key in params}
+            critic = params.pop("critic", None)
             runs = _parse_agent_runs(params, pretrained_dir, where)
             params = {"run": str(runs[0]) if len(runs) == 1 else [str(r) for r in runs]}
+            if critic is not None:
+                if not isinstance(critic, str):
+                    raise UsageError(
+                        f"{where}: critic of {name!r} must be a critic's directory (the output "
+                        f"of python -m experiments.segment_critic), got {critic!r}"
+                    )
+                params["critic"] = critic
             if lookahead is not None:
                 if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 1:
                     raise UsageError(
@@ -325,7 +333,8 @@ def _parse_agent_runs(params: dict, pretrained_dir, where: str) -> list[Path]:
         return [Path(run)]
     raise UsageError(
         f"{where}: an agent entry takes params {{pretrained: ID}}, {{run: DIR}} or {{run: [DIR, "
-        f"...]}} (an ensemble), and optionally lookahead: N and {', '.join(GUIDED_OPTIONS)}; got "
+        f"...]}} (an ensemble), and optionally critic: DIR, lookahead: N and "
+        f"{', '.join(GUIDED_OPTIONS)}; got "
         f"{sorted(params)}"
     )
 
@@ -347,6 +356,10 @@ def _policy(entry: dict, seed: int | None):
             agent = load_agent(runs[0], name=entry["name"])
         else:
             agent = load_ensemble(runs, name=entry["name"])
+        if "critic" in entry["params"]:
+            from agents.critic import CriticFilter, load_critic
+
+            agent = CriticFilter(agent, load_critic(entry["params"]["critic"]), name=entry["name"])
         if "lookahead" not in entry["params"]:
             return agent
         options = {key: entry["params"][key] for key in GUIDED_OPTIONS if key in entry["params"]}
@@ -403,6 +416,11 @@ def episode_units(cfg: dict) -> list:
                 model = run / "model.zip"
                 shas.append(file_sha256(model) if model.is_file() else "")
             extra["model_sha256"] = shas[0] if len(shas) == 1 else shas
+            if "critic" in entry["params"]:
+                from agents.critic import WEIGHTS
+
+                weights = Path(entry["params"]["critic"]) / WEIGHTS
+                extra["critic_sha256"] = file_sha256(weights) if weights.is_file() else ""
         for seed in entry["seeds"] if entry["seeds"] is not None else [None]:
             for task in [None, *cfg["task_seeds"]]:
                 for env_seed in cfg["env_seeds"] or [None]:
@@ -642,6 +660,9 @@ def describe_entry(entry: dict) -> str:
                 f"ensemble of {len(configs)} agents (their mean probabilities): {c['algo']} "
                 f"trained on {c['env_id']}, seeds {seeds}, {hows}"
             )
+        if "critic" in entry["params"]:
+            text += f", behind the critic `{entry['params']['critic']}` (the segments it expects "
+            text += "the model to refuse last)"
         if "lookahead" in entry["params"]:
             text += f", with a lookahead of {entry['params']['lookahead']} model segments"
             text += " rehearsed in PyBullet" if entry["params"].get("rehearse") else ""

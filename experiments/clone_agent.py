@@ -56,7 +56,14 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["demonstration_unit", "versus_planner", "run", "main"]
+__all__ = [
+    "demonstration_unit",
+    "check_wide_seeds",
+    "model_env",
+    "versus_planner",
+    "run",
+    "main",
+]
 
 DEFAULT_CONFIG = CONFIG_DIR / "clone_agent.yaml"
 CONFIG_KEYS = (
@@ -99,8 +106,30 @@ def _study_seeds() -> range:
     return range(study["seed0"], study["seed0"] + study["n_draws"])
 
 
+def check_wide_seeds(seeds) -> None:
+    """Refuse wide-family draws ``[start, stop)`` that are not integers or that overlap the
+    reachable-set study's draws, the pool of the tier's held-out split.
+
+    Raises:
+        UsageError: naming the bad value.
+    """
+    from wag_gym.evaluation.config import UsageError
+
+    if not (isinstance(seeds, list) and len(seeds) == 2
+            and all(isinstance(k, int) and not isinstance(k, bool) for k in seeds)
+            and 0 <= seeds[0] < seeds[1]):  # fmt: skip
+        raise UsageError(f"wide_seeds must be [start, stop) integers, got {seeds!r}")
+    study = _study_seeds()
+    if seeds[0] < study.stop and seeds[1] > study.start:
+        raise UsageError(
+            f"wide_seeds {seeds} overlap the reachable-set study's draws "
+            f"{study.start}..{study.stop - 1}, from which the held-out tier was chosen"
+        )
+
+
 @functools.lru_cache(maxsize=2)
-def _env(env_id: str):
+def model_env(env_id: str):
+    """The encoded env ``env_id`` in model physics (one per id and process)."""
     import gymnasium as gym
 
     import wag_gym  # noqa: F401 (registers the ids)
@@ -137,7 +166,7 @@ def demonstration_unit(spec: dict) -> dict:
             return {"found": False, "cost": None, "modes": "", "n_evaluations": 0,
                     "n_rehearsals": 0, "wall_time": 0.0, "demos": []}  # fmt: skip
         options = {"task": draw.task, "grasp": draw.grasp if k < 0 else grasps[k]}
-    env = _env(spec["env_id"])
+    env = model_env(spec["env_id"])
     rehearse = spec.get("rehearse", False)
     row, demos = encoding_bound(env, options, spec["max_evaluations"], rehearse)
     row["demos"] = [
@@ -157,15 +186,7 @@ def _check_config(cfg: dict) -> dict:
     missing = [k for k in CONFIG_KEYS if k not in cfg]
     if missing:
         raise UsageError(f"config {cfg['path']!r} lacks {', '.join(missing)}")
-    lo, hi = cfg["wide_seeds"]
-    if not (isinstance(lo, int) and isinstance(hi, int) and 0 <= lo < hi):
-        raise UsageError(f"wide_seeds must be [start, stop) integers, got {cfg['wide_seeds']!r}")
-    study = _study_seeds()
-    if lo < study.stop and hi > study.start:
-        raise UsageError(
-            f"wide_seeds {cfg['wide_seeds']} overlap the reachable-set study's draws "
-            f"{study.start}..{study.stop - 1}, from which the held-out tier was chosen"
-        )
+    check_wide_seeds(cfg["wide_seeds"])
     for key in ("lookahead", "rehearsed_lookahead"):
         budgets = cfg[key]
         if not isinstance(budgets, list) or any(
@@ -223,7 +244,7 @@ def _clone(cfg: dict, rows: list[dict], seed: int, epochs: int):
 
     model = MaskablePPO(
         "MlpPolicy",
-        _env(cfg["env_id"]),
+        model_env(cfg["env_id"]),
         seed=seed,
         policy_kwargs={"net_arch": list(cfg["net_arch"])},
         device="cpu",
@@ -276,7 +297,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
     t0 = time.perf_counter()
     tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in SPLITS}
-    levels = _env(cfg["env_id"]).get_wrapper_attr("null_levels")
+    levels = model_env(cfg["env_id"]).get_wrapper_attr("null_levels")
     table, pybullet = {}, {}
 
     def measure(name: str, policy, lookahead: bool = True) -> None:

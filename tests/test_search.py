@@ -177,6 +177,40 @@ def test_improve_bounds_the_branch_and_bound_after_its_first_plan():
     assert capped.n_evaluations == 5
 
 
+def test_on_children_reports_every_solved_child_once_from_its_own_state():
+    """The hook sees each expanded state once, back at that state, with the children solved
+    there: as many as the search counts, the failures those the observer hears of, and the
+    plan the same as without the hook."""
+    env = _model()
+    plain = decision_search(env, grid=0.5, max_evaluations=150)
+    seen, reported, failed = [], [], []
+
+    def at_state(twin):
+        seen.append((twin.t, twin.observe().copy()))
+
+    def children(twin, evaluated):
+        reported.append((twin.t, twin.observe().copy(), evaluated))
+
+    hooked = decision_search(
+        env,
+        grid=0.5,
+        max_evaluations=150,
+        on_state=at_state,
+        on_children=children,
+        observer=lambda *a: failed.append(a),
+    )
+    assert (hooked.modes, hooked.cost, hooked.n_evaluations) == (
+        plain.modes,
+        plain.cost,
+        plain.n_evaluations,
+    )
+    assert sum(len(e) for _, _, e in reported) == hooked.n_evaluations
+    assert sum(bool(i["failure_code"]) for _, _, e in reported for _, i in e) == len(failed) > 0
+    assert len(reported) == len(seen)  # every expanded state solved a child here
+    states = {(t, o.tobytes()) for t, o in seen}
+    assert all((t, o.tobytes()) in states for t, o, _ in reported)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [

@@ -2,7 +2,7 @@
 
     python -m experiments.speed.decisions [--tasks N] [--planner-seeds 0 1 2] [--it-max 10]
         [--lookahead 20 200] [--beam 20:2 200:5] [--bound 60:3 60:3:10] [--agent DIR ...]
-        [--ensemble DIR,DIR,... ...] [--json FILE]
+        [--ensemble DIR,DIR,... ...] [--critic DIR] [--json FILE]
 
 Issue 14's target: the best agent decides at least 100 times faster per task than the paper's
 planner at ``it_max = 10``. Both plan on the model (the agents' lookahead searches it; the
@@ -19,7 +19,9 @@ with each ``--bound BUDGET:K`` (the same beam searched for the cheapest plan wit
 plan, ``improve``). ``--beam 10:1`` solves the agent's own plan once in the model and nothing
 else: the least time any lookahead takes, so its ratio bounds theirs. Each ``--ensemble`` is one
 more agent: the runs it lists, comma-separated, as an
-:class:`~wag_gym.evaluation.sb3.AgentEnsemble`.
+:class:`~wag_gym.evaluation.sb3.AgentEnsemble`. With ``--critic``, every agent is also timed
+behind that critic (:class:`agents.critic.CriticFilter`, ``experiments.segment_critic``), with
+the same searches.
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ def run(
     beams: tuple[tuple[int, int], ...] = (),
     bounds: tuple[tuple[int, ...], ...] = (),
     ensembles: tuple[tuple[str, ...], ...] = (),
+    critic: str | None = None,
 ) -> dict:
     """Time every policy on the held-out tier tasks; returns ``{label: {time, success}}`` and the
     planner's mean time over each policy's (``ratio``)."""
@@ -81,6 +84,12 @@ def run(
     for members in ensembles:
         name = f"ensemble ({', '.join(members)})"
         loaded.append((name, load_ensemble(members, name=name)))
+    if critic is not None:
+        from agents.critic import CriticFilter, load_critic
+
+        rater = load_critic(critic)
+        loaded += [(f"{name} + critic", CriticFilter(agent, rater, name=f"{name} + critic"))
+                   for name, agent in loaded]  # fmt: skip
     for name, agent in loaded:
         measure(name, agent)
         for budget in lookahead:
@@ -114,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--agent", action="append", default=[], help="an agent run directory")
     parser.add_argument("--ensemble", action="append", default=[], metavar="DIR,DIR,...",
                         help="an ensemble of these agent run directories")  # fmt: skip
+    parser.add_argument("--critic", help="also time every agent behind this critic's directory")
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args(argv)
     pairs = {}
@@ -134,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
                      f"{args.ensemble}")  # fmt: skip
     print(f"pinned to core {pin_to_one_core()}", flush=True)
     out = run(args.tasks, tuple(args.planner_seeds), args.it_max, tuple(args.lookahead),
-              tuple(args.agent), pairs["--beam"], pairs["--bound"], ensembles)  # fmt: skip
+              tuple(args.agent), pairs["--beam"], pairs["--bound"], ensembles,
+              args.critic)  # fmt: skip
     print(f"planner-{args.it_max}: {out['planner_time']:.3f} s per task (mean over its seeds)")
     for label, row in out["rows"].items():
         if label.startswith(("planner-", "warm-up")):

@@ -411,6 +411,9 @@ class AgentEnsemble:
             agent of the discrete encoding, or members of different encodings.
     """
 
+    #: An ensemble ranks its actions (it is built of rankable members only).
+    rankable = True
+
     def __init__(self, members, name: str = "ensemble") -> None:
         members = list(members)
         if len(members) < 2:
@@ -438,13 +441,31 @@ class AgentEnsemble:
         for m in self.members:
             m.reset(env)
 
+    @property
+    def bins(self) -> int:
+        return self.members[0].bins
+
+    @property
+    def null_levels(self):
+        return self.members[0].null_levels
+
+    def encoding_masks(self, env) -> np.ndarray:
+        """The env's mode masks over the encoding's actions (:meth:`SB3Policy.encoding_masks`)."""
+        return self.members[0].encoding_masks(env)
+
+    def action_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """The members' mean masked probabilities of the encoding's actions at ``obs``."""
+        return np.mean([m.action_probs(obs, masks) for m in self.members], axis=0)
+
+    def rank(self, probs: np.ndarray, masks: np.ndarray) -> list:
+        """The allowed actions by ``probs``, most probable first (:meth:`SB3Policy.rank`)."""
+        return self.members[0].rank(probs, masks)
+
     def action_ranking(self, obs: np.ndarray, env) -> list:
         """The allowed actions by the members' mean probability, most probable first, as native
         actions (:meth:`SB3Policy.action_ranking` of the mean)."""
-        lead = self.members[0]
-        masks = lead.encoding_masks(env)
-        probs = np.mean([m.action_probs(obs, masks) for m in self.members], axis=0)
-        return lead.rank(probs, masks)
+        masks = self.encoding_masks(env)
+        return self.rank(self.action_probs(obs, masks), masks)
 
     def act(self, obs: np.ndarray, env):
         """The most probable allowed action of the members' mean."""
