@@ -236,7 +236,10 @@ class CriticFilter:
     The allowed actions are ranked in two groups, each in the agent's order (its masked
     probabilities, ties in index order): first those whose failure probability is below
     ``threshold``, then the others. The agent acts by the first; a
-    :class:`baselines.policies.GuidedPolicy` searches them in this order.
+    :class:`baselines.policies.GuidedPolicy` searches them in this order. With ``within``, only
+    the agent's ``within`` most probable actions are reordered so, and the rest follow in the
+    agent's order: a beam of that width (``top_k``) keeps the agent's set of actions and tries
+    the ones the critic trusts first.
 
     Args:
         agent: A deterministic discrete maskable agent with ``encoding_masks``,
@@ -244,15 +247,16 @@ class CriticFilter:
             :class:`~wag_gym.evaluation.sb3.AgentEnsemble`).
         critic: A :class:`SegmentCritic` of the agent's encoding.
         threshold: The failure probability from which an action is put back, in (0, 1].
+        within: Reorder only the agent's this many most probable actions (None: all), >= 1.
         name: Name in tables (default: the agent's with ``" + critic"``).
 
     Raises:
         ValueError: for an agent that cannot rank its actions, a critic of another number of
-            actions or a threshold outside (0, 1].
+            actions, a threshold outside (0, 1] or a ``within`` below 1.
     """
 
     def __init__(self, agent, critic: SegmentCritic, threshold: float = 0.5,
-                 name: str | None = None) -> None:  # fmt: skip
+                 within: int | None = None, name: str | None = None) -> None:  # fmt: skip
         if not getattr(agent, "rankable", False):
             raise ValueError(
                 f"CriticFilter needs a deterministic MaskablePPO of the discrete encoding (or an "
@@ -266,8 +270,13 @@ class CriticFilter:
         if not (isinstance(threshold, (int, float)) and not isinstance(threshold, bool)
                 and 0.0 < threshold <= 1.0):  # fmt: skip
             raise ValueError(f"threshold must be a probability in (0, 1], got {threshold!r}")
+        if within is not None and (isinstance(within, bool) or not isinstance(within, int)
+                                   or within < 1):  # fmt: skip
+            raise ValueError(f"within must be None or an integer >= 1, got {within!r}")
         self.agent, self.critic, self.threshold = agent, critic, float(threshold)
-        self.name = name or f"{getattr(agent, 'name', 'agent')} + critic"
+        self.within = within
+        more = "" if within is None else f" (within top {within})"
+        self.name = name or f"{getattr(agent, 'name', 'agent')} + critic{more}"
         self.n_evaluations: int | None = None
         self.planned_cost: float | None = None
 
@@ -279,9 +288,16 @@ class CriticFilter:
         the agent's order, as native actions."""
         masks = self.agent.encoding_masks(env)
         probs = self.agent.action_probs(obs, masks)
-        doubtful = self.critic.fail_probs(obs) >= self.threshold
-        # a rank over the allowed actions: the feasible ones above every doubtful one
-        score = np.where(masks, probs + np.where(doubtful, 0.0, 2.0), -1.0)
+        trusted = self.critic.fail_probs(obs) < self.threshold
+        if self.within is not None:  # only the agent's first `within` are reordered
+            first = np.argsort(-probs, kind="stable")[: min(self.within, int(masks.sum()))]
+            trusted = trusted & np.isin(np.arange(len(probs)), first)
+            trusted[first] |= ~trusted[first].any()  # none trusted: the agent's order
+            bonus = np.where(np.isin(np.arange(len(probs)), first), 2.0, 0.0)
+        else:
+            bonus = np.zeros(len(probs))
+        # a rank over the allowed actions: the trusted ones above the rest (of their group)
+        score = np.where(masks, probs + bonus + np.where(trusted, 2.0, 0.0), -1.0)
         return self.agent.rank(score, masks)
 
     def act(self, obs: np.ndarray, env):

@@ -23,8 +23,9 @@ labels the plans do not carry. This script learns them (:mod:`agents.critic`):
    precision of the refusals at ``threshold``.
 3. **Agents.** Each agent of ``agents`` (a run directory, or a list of them: an ensemble) alone
    and guiding each search of ``guided`` (:class:`baselines.policies.GuidedPolicy`), without
-   and with the first critic (:class:`agents.critic.CriticFilter`), on the held-out split in
-   model physics: successes, the mean cost of the successes, the segments the search solved
+   and with the first critic (:class:`agents.critic.CriticFilter`, each of ``filters``: all
+   the allowed actions reordered, or ``within`` the agent's first few), on the held-out split
+   in model physics: successes, the mean cost of the successes, the segments the search solved
    and the decision time per task.
 
 Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
@@ -56,6 +57,7 @@ CONFIG_KEYS = (
     "batch_size",
     "learning_rate",
     "threshold",
+    "filters",
     "agents",
     "guided",
 )
@@ -136,6 +138,13 @@ def _check_config(cfg: dict) -> dict:
         raise UsageError(
             f"agents must list run directories or lists of two or more (an ensemble), got "
             f"{agents!r}"
+        )
+    filters = cfg["filters"]
+    if not isinstance(filters, list) or not filters or any(
+        not isinstance(f, dict) or set(f) - {"within"} for f in filters
+    ):
+        raise UsageError(
+            f"filters must list mappings with optionally within (CriticFilter's), got {filters!r}"
         )
     guided = cfg["guided"]
     if not isinstance(guided, list) or any(
@@ -285,12 +294,11 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     table = {}
     for spec in cfg["agents"]:
         name = "ensemble of " + ", ".join(spec) if isinstance(spec, list) else spec
-        for with_critic in (False, True):
+        for variant in [None, *cfg["filters"]]:
             agent = _agent(spec, name)
-            label = name
-            if with_critic:
-                agent = CriticFilter(agent, critics[0], cfg["threshold"])
-                label = f"{name} + critic"
+            if variant is not None:
+                agent = CriticFilter(agent, critics[0], cfg["threshold"], variant.get("within"))
+            label = agent.name
             table[label] = _evaluate(agent, held)
             for g in cfg["guided"]:
                 options = {k: g[k] for k in GUIDED_KEYS[1:] if k in g}

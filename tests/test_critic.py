@@ -122,6 +122,30 @@ def test_the_filter_puts_the_doubted_actions_last_in_the_agents_order(shipped):
                   .act(obs, env)) == _index(shipped, plain[0])  # fmt: skip
 
 
+def test_within_reorders_only_the_agents_first_actions(shipped):
+    """within=3: the agent's three likeliest, the trusted first, then every other action in the
+    agent's order; a doubted action outside them changes nothing; all doubted: the agent's."""
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 4})
+    plain = [_index(shipped, a) for a in shipped.action_ranking(obs, env)]
+    n_obs = len(obs)
+
+    def ranked(doubted):
+        critic = _vetoing(shipped, n_obs, set(doubted))
+        return [_index(shipped, a) for a in CriticFilter(shipped, critic, within=3)
+                .action_ranking(obs, env)]  # fmt: skip
+
+    assert ranked([plain[0]]) == [plain[1], plain[2], plain[0], *plain[3:]]
+    assert ranked([plain[0], plain[2]]) == [plain[1], plain[0], plain[2], *plain[3:]]
+    assert ranked([plain[4]]) == plain
+    assert ranked(plain[:3]) == plain
+    assert CriticFilter(shipped, _vetoing(shipped, n_obs, set()), within=3).name == (
+        "shipped + critic (within top 3)"
+    )
+    with pytest.raises(ValueError, match="within must be None or an integer >= 1, got 0"):
+        CriticFilter(shipped, SegmentCritic(3, 240), within=0)
+
+
 def test_the_filter_guides_a_search_and_wraps_an_ensemble(shipped):
     """A filtered agent guides GuidedPolicy; a critic that doubts the agent's own first action
     makes the top-1 search replay the agent's second choice; an ensemble is filtered too."""
@@ -170,6 +194,7 @@ def test_the_study_quick_run_writes_its_table(tmp_path):
     assert main(["--quick", "--out", str(out), "--runs", str(runs), "--no-progress"]) == 0
     table = (out / "table.md").read_text()
     assert "| seed 0, held-out |" in table and "+ critic + lookahead 3 |" in table
+    assert "+ critic (within top 3) + lookahead 3 |" in table
     assert load_critic(runs / "seed_0").n_actions == 240
 
 
@@ -203,6 +228,7 @@ def test_a_benchmark_agent_entry_takes_a_critic(tmp_path):
         ("critic_seeds: []", "critic_seeds must be a non-empty list"),
         ("agents: [[one]]", "agents must list run directories or lists of two or more"),
         ("guided: [{top_k: 3}]", "guided must list mappings with lookahead"),
+        ("filters: [{width: 3}]", "filters must list mappings with optionally within"),
     ],
 )
 def test_the_study_refuses_a_bad_config_by_name(tmp_path, capsys, line, match):

@@ -6,7 +6,8 @@
 # demonstrations); tier_tasks / eval_tasks: null for every task of the train / held-out split,
 # else the first n; critic_seeds, net_arch, epochs, batch_size, learning_rate: the critics'
 # fits (agents.critic.fit_critic); threshold: the failure probability from which CriticFilter
-# puts an action back; agents: run directories (a list of them: an ensemble), evaluated without
+# puts an action back; filters: CriticFilter's variants (within: only the agent's first n
+# actions reordered, so that a beam of that width keeps the agent's set); agents: run directories (a list of them: an ensemble), evaluated without
 # and with the first critic, alone and guiding each search of guided (GuidedPolicy's
 # lookahead budget, top_k, first_found, improve).
 env_id: WholeArmGraspDexterousDiscrete-v0
@@ -20,6 +21,7 @@ epochs: 40
 batch_size: 4096
 learning_rate: 1.0e-3
 threshold: 0.5
+filters: [{}, {within: 3}]
 agents:
   - runs/clone_agent/seed_0
   - runs/clone_agent/seed_1
