@@ -288,16 +288,14 @@ class CriticFilter:
         the agent's order, as native actions."""
         masks = self.agent.encoding_masks(env)
         probs = self.agent.action_probs(obs, masks)
-        trusted = self.critic.fail_probs(obs) < self.threshold
-        if self.within is not None:  # only the agent's first `within` are reordered
-            first = np.argsort(-probs, kind="stable")[: min(self.within, int(masks.sum()))]
-            trusted = trusted & np.isin(np.arange(len(probs)), first)
-            trusted[first] |= ~trusted[first].any()  # none trusted: the agent's order
-            bonus = np.where(np.isin(np.arange(len(probs)), first), 2.0, 0.0)
-        else:
-            bonus = np.zeros(len(probs))
-        # a rank over the allowed actions: the trusted ones above the rest (of their group)
-        score = np.where(masks, probs + bonus + np.where(trusted, 2.0, 0.0), -1.0)
+        allowed = int(masks.sum())
+        head = np.zeros(len(probs), dtype=bool)  # the actions reordered: the agent's first ones
+        head[np.argsort(-probs, kind="stable")[: min(self.within or allowed, allowed)]] = True
+        trusted = head & (self.critic.fail_probs(obs) < self.threshold)
+        if not trusted.any():  # the critic doubts them all: the agent's own order
+            trusted = head
+        # a rank over the allowed actions: the trusted ones, the rest of the head, the others
+        score = np.where(masks, probs + 2.0 * head + 2.0 * trusted, -1.0)
         return self.agent.rank(score, masks)
 
     def act(self, obs: np.ndarray, env):
