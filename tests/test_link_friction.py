@@ -34,12 +34,33 @@ TASK_PL = wg.DEFAULT_TASK.replace(mu=0.3, link_mu=LINK_MU)
 #: results/paper); finger 1's first link touches at 1.771 s and joins sliding.
 PLAN_PL = (["-R-R", "-S-R"], [1.0])
 
-#: ``_digest`` of the default task and of ``mu=0.35``, computed at commit b5481a8 (before
-#: ``link_mu`` existed) on the project's machine (numba 0.6x, x86_64): today's model.
+#: Today's model (before ``link_mu`` existed) on the default task and at ``mu=0.35``: the initial
+#: grasp (theta, mu_required) and, for each of :data:`PLANS`, its cost, its largest torque, its
+#: final joint angles' sum and whether it is feasible. They held bit for bit at b5481a8 on the
+#: machine that first pinned them (as a SHA-256 of the arrays); numba compiles for the host
+#: CPU, so another host differs in the last bits, and the figures are compared to 1e-9.
 TODAY = {
-    0.2: "4ebf132e0474d36218d573763cf1f0fc4dbecada474befea3795dc603b9a99d1",
-    0.35: "9652e397e9cdc176feb9bc87b453309452112ac54d264507394160af02c64a1e",
-}
+    0.2: [2.3632970766107935, -1.5452771234808649, 0.9924599634403332, 1.1626972878531578,
+          0.0490463141569375, 105.83204335492445, 5.782683943333, 3.021065237163205, 1.0,
+          128.1902693238532, 6.3811913799767215, 3.181432652700998, 1.0, 65.00973509881771,
+          6.115912316012169, 3.0925368972972596, 0.0],
+    0.35: [2.3632970766107935, -1.5452771234808649, 0.9924599634403332, 1.1626972878531578,
+           0.0490463141569375, 83.0254380449612, 5.1891168831345995, 3.021065237163205, 1.0,
+           58.564962914082074, 7.170585804710624, 3.0958954612347753, 0.0, 47.94126302982145,
+           6.784898504235504, 3.0925368972972596, 0.0],
+}  # fmt: skip
+#: The plans of :func:`_digest` and :func:`_figures`: modes and switching times.
+PLANS = ((["-R-R"], []), (["-R-R", "-R-S"], [1.0]), (["-R-R", "-S-R"], [1.2]))
+
+
+def _figures(task: wg.TaskParams) -> list[float]:
+    """The figures of :data:`TODAY` for ``task``."""
+    grasp = wg.initial_grasp(task)
+    out = [*map(float, grasp.theta), float(grasp.mu_required)]
+    for modes, times in PLANS:
+        r = wg.evaluate_plan(task, modes, times, theta0=grasp.theta)
+        out += [r.cost, float(np.abs(r.tau).max()), float(r.theta[-1].sum()), float(r.feasible)]
+    return out
 
 
 def _digest(task: wg.TaskParams) -> str:
@@ -48,7 +69,7 @@ def _digest(task: wg.TaskParams) -> str:
     grasp = wg.initial_grasp(task)
     h.update(grasp.theta.tobytes())
     h.update(np.float64(grasp.mu_required).tobytes())
-    for modes, times in ((["-R-R"], []), (["-R-R", "-R-S"], [1.0]), (["-R-R", "-S-R"], [1.2])):
+    for modes, times in PLANS:
         r = wg.evaluate_plan(task, modes, times, theta0=grasp.theta)
         for name in (
             "theta",
@@ -85,10 +106,10 @@ def plan_pl(grasp_pl):
 
 # ------------------------------------------------------------------- None and equal values
 @pytest.mark.parametrize("mu", sorted(TODAY))
-def test_none_is_today_bit_for_bit(mu):
+def test_none_is_today(mu):
     task = wg.DEFAULT_TASK.replace(mu=mu)
     assert task.link_mu is None and task.link_friction == (mu,) * 4
-    assert _digest(task) == TODAY[mu]
+    np.testing.assert_allclose(_figures(task), TODAY[mu], rtol=1e-9, atol=1e-12)
 
 
 def test_packed_layout_keeps_every_earlier_offset():
@@ -113,7 +134,7 @@ def test_packed_layout_keeps_every_earlier_offset():
 @pytest.mark.parametrize("mu", [0.2, 0.35])
 def test_equal_link_mu_is_the_scalar_bit_for_bit(mu):
     task = wg.DEFAULT_TASK.replace(mu=mu)
-    assert _digest(task.replace(link_mu=(mu,) * 4)) == TODAY[mu]
+    assert _digest(task.replace(link_mu=(mu,) * 4)) == _digest(task)
 
 
 def test_equal_link_mu_reference_engine_bit_for_bit(grasp_pl):

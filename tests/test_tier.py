@@ -46,7 +46,8 @@ def test_tasks_are_a_pure_function_of_the_index_and_start_from_the_named_grasp()
         again, grasp2 = dexterous_task.__wrapped__(i)
         assert task == again == seeded_wide_task(TASKS[i]["wide_seed"]).task
         assert np.array_equal(grasp.theta, grasp2.theta)
-        assert grasp.theta.tolist() == TASKS[i]["theta"]
+        # the stored grasp, to the last bits numba's host-specific compilation may change
+        np.testing.assert_allclose(grasp.theta, TASKS[i]["theta"], rtol=1e-12, atol=1e-12)
     for bad in (-1, len(TASKS), 1.5, True):
         with pytest.raises(ValueError, match="dexterous task index"):
             dexterous_task(bad)
@@ -100,7 +101,7 @@ def test_the_builder_checks_candidates_and_resumes(tmp_path, monkeypatch):
     assert len(kept) + len(doc["header"]["rejected"]) == 2
     for e in kept:  # the committed tier names the same plan for the same draw
         same = [t for t in TASKS if t["wide_seed"] == e["wide_seed"]]
-        assert not same or same[0]["theta"] == e["theta"]
+        assert not same or np.allclose(same[0]["theta"], e["theta"], rtol=1e-12, atol=1e-12)
 
     def no_check(*args):
         raise AssertionError("a resumed build checked a candidate again")
