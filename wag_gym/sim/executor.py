@@ -34,6 +34,21 @@ stiffness (``g K_p`` per unit of object error mapped to the joints). The project
 use ``g = 4``, the smallest gain with the most successes on the dexterous tier's train split
 (``experiments/configs/object_feedback_gain.yaml``, ``results/object_feedback_gain``).
 
+**Integral action** (``object_integral_gain`` ``g_I > 0`` [1/s], with ``g > 0``). Under a
+drawn plant (a heavier object, less friction, :mod:`wag_gym.envs.mismatch`) the proportional
+feedback above leaves a persistent pose error, as proportional feedback does against a steady
+disturbance: on the tier's held-out mismatch episodes a plan can end 1.0-1.2 deg off the goal
+against the 1 deg tolerance (``results/closed_loop_feedback``). The integral of the pose error
+within the segment, ``E(t) = sum_{t_i <= t} (q_plan - q) dt``, joins the references' offsets:
+
+    theta_plan += dtheta(g (q_plan - q) + g_I E),
+    theta_dot_plan += dtheta(g (q_dot_plan - q_dot) + g_I (q_plan - q)),
+
+the second the rate of the first with ``dtheta`` held. ``E`` starts at zero with every
+segment: a segment planned from PyBullet's measured state (the closed loop) starts without
+error, and the integral of the last plan's error would push the object off the new one. With
+``g_I = 0`` (default) the feedback is the proportional one above, bit for bit.
+
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
 steps the object pose error to the plan and the contact state of each link against the plan's
@@ -75,10 +90,13 @@ class ExecutionSettings:
         angle_tolerance: Object angle error to the plan [rad] beyond which execution fails.
         object_gain: Gain ``g`` [-] of the object-pose feedback (module docstring); 0 (default)
             tracks the planned joints alone.
+        object_integral_gain: Gain ``g_I`` [1/s] of the feedback's integral action (module
+            docstring); 0 (default) is none. Needs ``object_gain > 0``.
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
-            a step count that is not an integer >= 1.
+            a step count that is not an integer >= 1, or an integral gain without
+            ``object_gain``.
     """
 
     kp: float = 150.0
@@ -89,9 +107,10 @@ class ExecutionSettings:
     position_tolerance: float = 0.01
     angle_tolerance: float = np.radians(5.0)
     object_gain: float = 0.0
+    object_integral_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("kp", "kd", "object_gain"):
+        for name in ("kp", "kd", "object_gain", "object_integral_gain"):
             _check_number(name, getattr(self, name), positive=False)
         for name in ("slip_threshold", "position_tolerance", "angle_tolerance"):
             _check_number(name, getattr(self, name), positive=True)
@@ -99,6 +118,12 @@ class ExecutionSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"ExecutionSettings.{name} must be an integer >= 1, got {value!r}")
+        if self.object_integral_gain > 0 and self.object_gain == 0:
+            raise ValueError(
+                f"ExecutionSettings.object_integral_gain={self.object_integral_gain!r} needs "
+                f"object_gain > 0 (the integral acts through the object-pose feedback), got "
+                f"object_gain={self.object_gain!r}"
+            )
 
     @classmethod
     def of(cls, value) -> ExecutionSettings:
@@ -245,6 +270,7 @@ def execute_plan(
     kp, kd = s.kp, s.kd
     gain = s.object_gain
     offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
+    integral = np.zeros(3)  # the integral action's E, from zero in every segment
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
     records = np.zeros((4, N_FIELDS))
     if noise is not None:  # drawn for every step up front: the loop stays plain Python
@@ -295,7 +321,16 @@ def execute_plan(
             break
         if gain > 0:
             offset, offset_rate = _object_feedback(
-                p, codes_of[plan.modes[i]], os_, hs, plan.q[i], plan.q_dot[i], gain, records
+                p,
+                codes_of[plan.modes[i]],
+                os_,
+                hs,
+                plan.q[i],
+                plan.q_dot[i],
+                s,
+                dt,
+                integral,
+                records,
             )
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [
@@ -339,15 +374,21 @@ def execute_plan(
     )
 
 
-def _object_feedback(p, codes, object_states, joint_states, q_plan, q_dot_plan, gain, records):
+def _object_feedback(
+    p, codes, object_states, joint_states, q_plan, q_dot_plan, settings, dt, integral, records
+):
     """The reference offsets of the object-pose feedback (module docstring) at a measured state:
     ``g dtheta(q_plan - q)`` and ``g dtheta(q_dot_plan - q_dot)`` as lists (zero where
-    ``J_A`` is singular)."""
+    ``J_A`` is singular), with the integral action's terms when ``g_I > 0`` (``integral``, the
+    segment's ``E``, is advanced in place)."""
+    gain, gain_i = settings.object_gain, settings.object_integral_gain
     q = np.array([st[0] for st in object_states])
     q_dot = np.array([st[1] for st in object_states])
     th = np.array([st[0] for st in joint_states])
     th_dot = np.array([st[1] for st in joint_states])
-    d, d_rate = object_feedback_motion(
-        p, codes, q, q_dot, th, th_dot, q_plan - q, q_dot_plan - q_dot, records
-    )
+    dq, dqd = q_plan - q, q_dot_plan - q_dot
+    if gain_i > 0:  # g dtheta(dq + (g_I / g) E): the proportional path stays bit for bit at g_I 0
+        integral += dq * dt
+        dq, dqd = dq + (gain_i / gain) * integral, dqd + (gain_i / gain) * dq
+    d, d_rate = object_feedback_motion(p, codes, q, q_dot, th, th_dot, dq, dqd, records)
     return (gain * d).tolist(), (gain * d_rate).tolist()
