@@ -128,10 +128,11 @@ def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[di
     return rows, demos
 
 
-def _evaluate(policy, tasks: list[int], physics: str = "model") -> dict:
+def evaluate_on_tier(policy, tasks: list[int], physics: str = "model") -> dict:
     """A policy on tier tasks through the harness: successes, distinct sequences, successes with
-    sliding or whole-arm modes, the mean executed cost of the successes, the mean decision
-    time per task [s] and per task its success and executed cost (``outcomes``)."""
+    sliding or whole-arm modes, the mean executed cost of the successes, the mean segments its
+    search solved and decision time per task [s], and per task its success and executed cost
+    (``outcomes``)."""
     from wag_gym.evaluation.harness import evaluate, summarize
     from wag_gym.modes import ContactMode
 
@@ -141,6 +142,7 @@ def _evaluate(policy, tasks: list[int], physics: str = "model") -> dict:
         "success": summary["n_success"],
         "n": summary["n_episodes"],
         "cost": summary["cost_mean"],
+        "segments": float(np.mean([r.n_evaluations or 0 for r in records])),
         "decision_time": summary["wall_time_mean"],
         "sequences": len({" ".join(r.modes) for r in records}),
         "sliding_or_whole_arm": int(
@@ -194,9 +196,11 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
             "held_out": {"success": sum(r["found"] for r in rehearsed.values()),
                          "n": len(rehearsed)},
         }  # fmt: skip
-    rows["fixed-4"] = {s: _evaluate(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS}
+    rows["fixed-4"] = {
+        s: evaluate_on_tier(make_policy("fixed", n_segments=4), tasks[s]) for s in SPLITS
+    }
     shipped = load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent")
-    rows["shipped agent"] = {s: _evaluate(shipped, tasks[s]) for s in SPLITS}
+    rows["shipped agent"] = {s: evaluate_on_tier(shipped, tasks[s]) for s in SPLITS}
     net = resolve_config("maskable_ppo", cfg["env_id"]).get("policy_kwargs", {})
     levels = env.get_wrapper_attr("null_levels")
     bc_info = {}
@@ -214,7 +218,7 @@ def run(config: str | Path, out: str | Path, quick: bool = False) -> dict:
                 model, obs, act, msk, epochs=cfg["bc_epochs"], learning_rate=cfg["bc_learning_rate"]
             )
             policy = SB3Policy(model, name=name, null_levels=levels)
-            rows[name] = {s: _evaluate(policy, tasks[s]) for s in SPLITS}
+            rows[name] = {s: evaluate_on_tier(policy, tasks[s]) for s in SPLITS}
             held_out[n_tasks][1].append(rows[name]["held_out"]["success"])
             if n_tasks is not None:
                 rows[name]["taught"] = {"tasks": len(taught), "decisions": len(mine)}
@@ -265,7 +269,8 @@ FIXED4_LABEL = "fixed-4 (zero decisions: all-rolling, four equal segments)"
 
 
 def policy_table_row(label: str, row: dict) -> str:
-    """One line of :data:`POLICY_TABLE_HEAD`'s table from a row of :func:`_evaluate` per split."""
+    """One line of :data:`POLICY_TABLE_HEAD`'s table from a row of :func:`evaluate_on_tier` per
+    split."""
     h = row["held_out"]
     seqs, slide = h.get("sequences", ""), h.get("sliding_or_whole_arm", "")
     return f"| {label} | {_cell(row.get('train'))} | {_cell(h)} | {seqs} | {slide} |"

@@ -267,7 +267,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from agents.config import resolve_config
     from agents.ship import ship_run
     from baselines.policies import GuidedPolicy, make_policy
-    from experiments.agent_limits import SPLITS, _evaluate
+    from experiments.agent_limits import SPLITS, evaluate_on_tier
     from experiments.clone_agent import demonstration_unit  # by reference, also from __main__
     from experiments.provenance import file_sha256, machine_info, utc_now
     from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
@@ -313,15 +313,15 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
                          for b in cfg["rehearsed_lookahead"]]  # fmt: skip
         for label, p, in_model in variants:
             if in_model:
-                table[label] = {s: _evaluate(p, tasks[s]) for s in SPLITS}
+                table[label] = {s: evaluate_on_tier(p, tasks[s]) for s in SPLITS}
             if cfg["pybullet"]:
-                pybullet[label] = _evaluate(p, tasks["held_out"], physics="pybullet")
+                pybullet[label] = evaluate_on_tier(p, tasks["held_out"], physics="pybullet")
 
     measure("fixed-4", make_policy("fixed", n_segments=4), lookahead=False)
     for seed in (cfg["planner"] or {}).get("seeds", []):
         planner = make_policy("planner", it_max=cfg["planner"]["it_max"], seed=seed)
         label = f"planner-{cfg['planner']['it_max']} seed {seed}"
-        pybullet[label] = _evaluate(planner, tasks["held_out"], physics="pybullet")
+        pybullet[label] = evaluate_on_tier(planner, tasks["held_out"], physics="pybullet")
     measure("shipped agent", load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent"))
     resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
@@ -354,7 +354,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
         for seed in cfg["bc_seeds"]:
             model, _ = _clone(cfg, taught, seed, cfg["bc_epochs"])
             policy = SB3Policy(model, name=f"clone {n}", null_levels=levels)
-            held.append(_evaluate(policy, tasks["held_out"])["success"])
+            held.append(evaluate_on_tier(policy, tasks["held_out"])["success"])
         scaling.append({"wide_draws": n, "held_out_success": held})
     scaling.append({"wide_draws": len(wide_rows),
                     "held_out_success": [table[f"clone seed {s}"]["held_out"]["success"]
@@ -424,7 +424,7 @@ def versus_planner(rows: dict) -> dict:
     """Each policy's PyBullet figures against the planner's rows (``planner-N seed k``).
 
     Args:
-        rows: The PyBullet rows by label (``_evaluate``'s, with ``outcomes``).
+        rows: The PyBullet rows by label (:func:`~experiments.agent_limits.evaluate_on_tier`'s).
 
     Returns:
         Per label that is not a planner row: ``pairs``, the (task, planner seed) pairs both

@@ -211,23 +211,6 @@ def _guided_label(g: dict) -> str:
     return label
 
 
-def _evaluate(policy, tasks: list[int]) -> dict:
-    """A policy on tier tasks in the model: successes, mean cost of the successes, segments
-    solved by its search and decision time per task."""
-    from wag_gym.evaluation.harness import evaluate, summarize
-
-    records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics="model")
-    summary = summarize(records)
-    return {
-        "success": summary["n_success"],
-        "n": summary["n_episodes"],
-        "cost": summary["cost_mean"],
-        "segments": float(np.mean([r.n_evaluations or 0 for r in records])),
-        "decision_time": summary["wall_time_mean"],
-        "outcomes": {int(r.task_seed): [bool(r.success), r.cost] for r in records},
-    }
-
-
 def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bool = False,
         progress: bool = True) -> dict:  # fmt: skip
     """Run the three steps with a checked config and write the outputs (module docstring).
@@ -239,6 +222,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
     from agents.critic import CriticFilter, fit_critic
     from baselines.policies import GuidedPolicy
+    from experiments.agent_limits import evaluate_on_tier
     from experiments.clone_agent import model_env
     from experiments.provenance import file_sha256, machine_info, utc_now
     from experiments.segment_critic import branch_unit  # by reference, also from __main__
@@ -299,11 +283,11 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
             if variant is not None:
                 agent = CriticFilter(agent, critics[0], cfg["threshold"], variant.get("within"))
             label = agent.name
-            table[label] = _evaluate(agent, held)
+            table[label] = evaluate_on_tier(agent, held)
             for g in cfg["guided"]:
                 options = {k: g[k] for k in GUIDED_KEYS[1:] if k in g}
                 policy = GuidedPolicy(agent, max_evaluations=g["lookahead"], **options)
-                table[f"{label} + {_guided_label(g)}"] = _evaluate(policy, held)
+                table[f"{label} + {_guided_label(g)}"] = evaluate_on_tier(policy, held)
     summary = {
         "command": command,
         "config": display_path(cfg["path"]),

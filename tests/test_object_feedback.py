@@ -115,6 +115,33 @@ def test_the_feedback_executes_a_plan_the_joint_tracking_misses():
     assert fedback.cost == pytest.approx(tracked.cost, rel=0.05)  # the same effort, near enough
 
 
+def test_the_integral_action_is_the_pi_law_on_the_pose_error(grasp):
+    """``_object_feedback`` with ``g_I > 0``: after n steps of one constant pose error e (zero
+    velocity error) the offsets are ``dtheta((g + g_I n dt) e)`` and ``dtheta(g_I e)``, the
+    segment's integral ``E = n dt e``; at ``g_I = 0`` they are the proportional ``g dtheta(e)``
+    and zero, and E stays zero."""
+    from wag_gym.sim.executor import _object_feedback
+
+    task, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C = _records(p, q, theta)
+    plain, _ = joint_motion_for_object_motion(codes, C, OBJECT_MOTION)
+    object_states = [(v, 0.0) for v in q]
+    joint_states = [(v, 0.0) for v in theta]
+    g, g_i, dt, n = 4.0, 10.0, task.dt, 7
+    for gain_i in (0.0, g_i):
+        settings = ExecutionSettings(object_gain=g, object_integral_gain=gain_i)
+        integral, records = np.zeros(3), np.zeros((4, N_FIELDS))
+        for _ in range(n):
+            offset, rate = _object_feedback(
+                p, codes, object_states, joint_states, q + OBJECT_MOTION, np.zeros(3), settings,
+                dt, integral, records,
+            )  # fmt: skip
+        assert np.allclose(integral, n * dt * OBJECT_MOTION * (gain_i > 0), rtol=1e-12, atol=0)
+        assert np.allclose(offset, (g + gain_i * n * dt) * plain, rtol=1e-9, atol=1e-15)
+        assert np.allclose(rate, gain_i * plain, rtol=1e-9, atol=1e-15)
+
+
 def test_the_rehearsal_world_executes_with_the_envs_settings():
     env = WholeArmGraspEnv(execution_settings={"object_gain": 2.0})
     env.reset(seed=0)
@@ -130,6 +157,11 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
         ({"object_gain": -1.0}, r"object_gain must be a finite number >= 0, got -1.0"),
         ({"object_gain": float("inf")}, r"object_gain must be a finite number >= 0, got inf"),
         ({"object_gain": True}, r"object_gain must be a finite number >= 0, got True"),
+        ({"object_integral_gain": -2.0}, r"object_integral_gain must be a finite number >= 0"),
+        (
+            {"object_integral_gain": 2.0},
+            r"object_integral_gain=2.0 needs object_gain > 0 .*, got object_gain=0.0",
+        ),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),
         ({"contact_every": 2.5}, r"contact_every must be an integer >= 1, got 2.5"),
@@ -166,9 +198,16 @@ def test_the_feedback_configs_give_every_run_valid_settings():
     assert {ExecutionSettings.of(e["env_kwargs"].get("execution_settings")).object_gain
             for e in under["policies"]} == {4.0, 6.0, 8.0}  # fmt: skip
     held_out = closed_loop["sections"]["mismatch"]
-    assert not set(under["task_seeds"]) & set(held_out["task_seeds"])
-    assert (under["env"], under["env_seeds"], under["env_seed_stride"]) == (
-        held_out["env"],
-        held_out["env_seeds"],
-        held_out["env_seed_stride"],
-    )
+    integral = load_benchmark_config(CONFIG_DIR / "object_integral_gain_mismatch.yaml")
+    settings = [
+        ExecutionSettings.of(e["env_kwargs"]["execution_settings"]) for e in integral["policies"]
+    ]
+    assert {s.object_gain for s in settings} == {4.0}
+    assert {s.object_integral_gain for s in settings} == {0.0, 2.0, 5.0, 10.0, 20.0}
+    for study in (under, integral):
+        assert not set(study["task_seeds"]) & set(held_out["task_seeds"])
+        assert (study["env"], study["env_seeds"], study["env_seed_stride"]) == (
+            held_out["env"],
+            held_out["env_seeds"],
+            held_out["env_seed_stride"],
+        )
