@@ -203,7 +203,7 @@ def test_the_feedback_configs_give_every_run_valid_settings():
         ExecutionSettings.of(e["env_kwargs"]["execution_settings"]) for e in integral["policies"]
     ]
     assert {s.object_gain for s in settings} == {4.0}
-    assert {s.object_integral_gain for s in settings} == {0.0, 2.0, 5.0, 10.0, 20.0}
+    assert {s.object_integral_gain for s in settings} == {0.0, 2.0, 5.0, 10.0, 20.0, 40.0}
     for study in (under, integral):
         assert not set(study["task_seeds"]) & set(held_out["task_seeds"])
         assert (study["env"], study["env_seeds"], study["env_seed_stride"]) == (

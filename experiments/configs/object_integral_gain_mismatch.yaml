@@ -9,7 +9,8 @@
 # whether the integral of the pose error (ExecutionSettings.object_integral_gain g_I [1/s],
 # wag_gym/sim/executor.py) closes them: the same draws (task N's own, env_seed_stride 1000), the
 # train split only, g = 4 and g_I = 0 (today's feedback, the rows of
-# results/object_feedback_gain_mismatch again), 2, 5, 10 and 20, for the same three policies.
+# results/object_feedback_gain_mismatch again), 2, 5, 10, 20 and 40, for the same three
+# policies (40 added after 20, the first grid's edge, had the most successes).
 # The rule, as for g: the smallest g_I with the most successes over the three policies' train
 # episodes.
 
@@ -38,6 +39,9 @@ policies:
   - {name: fixed-4 gI=20, kind: fixed, params: {n_segments: 4}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0}}}
   - {name: planner-2 gI=20, kind: planner, params: {it_max: 2}, seeds: [0], env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0}}}
   - {name: model ensemble + branch and bound 60 top 3 improving 10 gI=20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0}}}
+  - {name: fixed-4 gI=40, kind: fixed, params: {n_segments: 4}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 40.0}}}
+  - {name: planner-2 gI=40, kind: planner, params: {it_max: 2}, seeds: [0], env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 40.0}}}
+  - {name: model ensemble + branch and bound 60 top 3 improving 10 gI=40, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 40.0}}}
 
 reference: fixed-4 gI=0
 
