@@ -3,6 +3,9 @@ motion it rests on (``joint_motion_for_object_motion``)."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -15,6 +18,7 @@ from wag_gym.modes import ContactMode
 from wag_gym.sim.executor import ExecutionSettings, execute_plan
 from wag_gym.task import TaskParams
 
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 OBJECT_MOTION = np.array([0.004, -0.003, 0.02])  # an object displacement: 4 mm, -3 mm, 1.1 deg
 
 
@@ -204,6 +208,29 @@ def test_the_feedback_configs_give_every_run_valid_settings():
     ]
     assert {s.object_gain for s in settings} == {4.0}
     assert {s.object_integral_gain for s in settings} == {0.0, 2.0, 5.0, 10.0, 20.0, 40.0}
+    # the held-out config runs the gain the train-split study picks: the smallest g_I with the most
+    # successes over its policies (results/object_integral_gain_mismatch/summary.json)
+    summary = json.loads((RESULTS / "object_integral_gain_mismatch" / "summary.json").read_text())
+    successes: dict[float, int] = {}
+    for entry, setting in zip(integral["policies"], settings, strict=True):
+        (train,) = [v for k, v in summary["policies"][entry["name"]].items() if k != "default"]
+        successes[setting.object_integral_gain] = (
+            successes.get(setting.object_integral_gain, 0) + train["n_success"]
+        )
+    picked = min(g for g, n in successes.items() if n == max(successes.values()))
+    chosen = load_closed_loop_config(CONFIG_DIR / "closed_loop_integral.yaml")
+    for sec in chosen["sections"].values():
+        for entry in sec["policies"]:
+            setting = ExecutionSettings.of(
+                {**sec["env_kwargs"], **entry["env_kwargs"]}.get("execution_settings")
+            )
+            assert setting.object_integral_gain in (0.0, picked) and setting.object_gain == 4.0
+    assert (
+        picked
+        == ExecutionSettings.of(
+            chosen["sections"]["mismatch"]["env_kwargs"]["execution_settings"]
+        ).object_integral_gain
+    )
     for study in (under, integral):
         assert not set(study["task_seeds"]) & set(held_out["task_seeds"])
         assert (study["env"], study["env_seeds"], study["env_seed_stride"]) == (
