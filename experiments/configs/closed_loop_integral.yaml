@@ -11,7 +11,8 @@
 # default task and the tier's 28 held-out tasks, 3 draws each, task N's own), and the policies
 # that table compares: the zero-decision plan, the planner replayed open loop, the re-planner and
 # the model clones' searches (runs/clone_agent, experiments/configs/clone_agent.yaml), each
-# planning at reset in the model and replaying open loop.
+# planning at reset in the model and replaying open loop; each also with g_I = 0, the comparison
+# on this host with these clones (runs/clone_agent was rebuilt after closed_loop_feedback's run).
 
 sections:
   mismatch:
@@ -34,9 +35,22 @@ sections:
       - {name: model ensemble + lookahead 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
+      # the same policies with the proportional feedback alone (g_I = 0), on this host and with
+      # these clones: the comparison that isolates the integral action
+      - {name: fixed-4 (g_I 0), kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: planner-10 (g_I 0), kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: receding-10-fallback (g_I 0), kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback, execution_settings: {object_gain: 4.0}}}
+      - {name: model clone 0 + branch and bound 60 top 3 improving 10 (g_I 0), kind: agent, params: {run: runs/clone_agent/seed_0, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model clone 1 + branch and bound 60 top 3 improving 10 (g_I 0), kind: agent, params: {run: runs/clone_agent/seed_1, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model clone 2 + branch and bound 60 top 3 improving 10 (g_I 0), kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model clone 2 + lookahead 200 top 5 (g_I 0), kind: agent, params: {run: runs/clone_agent/seed_2, lookahead: 200, top_k: 5}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model ensemble (g_I 0), kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2]}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model ensemble + lookahead 60 top 3 (g_I 0), kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model ensemble + branch and bound 60 top 3 improving 10 (g_I 0), kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
+      - {name: model ensemble + branch and bound 60 top 3 (g_I 0), kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0}}}
     reference: planner-10
     # each policy's cost against the closed-loop re-planner's on the episodes both solve
-    versus: [receding-10-fallback]
+    versus: [receding-10-fallback, receding-10-fallback (g_I 0)]
   nominal:
     title: Without mismatch (the default task), the proportional feedback against the integral action
     env: WholeArmGrasp-v0
