@@ -74,10 +74,14 @@ def test_the_dexterous_ids_draw_only_training_tasks():
     seen = set()
     for seed in range(6):
         env.reset(seed=seed)
-        task = env.unwrapped.task
-        match = [e["wide_seed"] for e in TASKS if seeded_wide_task(e["wide_seed"]).task == task]
-        assert len(match) == 1 and match[0] in train and match[0] not in held
-        seen.add(match[0])
+        # the tier task by its stored initial grasp (cheap), then the task itself (cached: the
+        # env's draw built it), instead of building every wide draw again
+        theta = env.unwrapped.grasp.theta
+        match = [i for i, e in enumerate(TASKS) if np.allclose(e["theta"], theta, 0, 1e-12)]
+        assert len(match) == 1 and env.unwrapped.task == dexterous_task(match[0])[0]
+        wide_seed = TASKS[match[0]]["wide_seed"]
+        assert wide_seed in train and wide_seed not in held
+        seen.add(wide_seed)
     assert len(seen) >= 2
     env.reset(options={"task_seed": dexterous_split("held_out")[0]})  # selectable by index
     assert env.unwrapped.task == dexterous_task(dexterous_split("held_out")[0])[0]
