@@ -270,7 +270,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from experiments.agent_limits import SPLITS, evaluate_on_tier
     from experiments.clone_agent import demonstration_unit  # by reference, also from __main__
     from experiments.provenance import file_sha256, machine_info, utc_now
-    from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
+    from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
     from wag_gym.evaluation.config import display_path
     from wag_gym.evaluation.sb3 import SB3Policy, load_agent, save_run
@@ -287,11 +287,9 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     units += [Unit(f"wide|{s}" + (f"|grasp={k}" if k >= 0 else ""), demonstration_unit,
                    ({**base, "source": "wide", "seed": s, **({"grasp": k} if k >= 0 else {})},))
               for s in wide for k in cfg["wide_grasps"]]  # fmt: skip
-    outcomes = run_units(units, backend, store, desc="demonstrations", progress=progress)
-    report = SweepReport.of(outcomes, backend)
-    if report.failed:
-        raise RuntimeError(report.failure_message())
-    rows = [o.result for o in outcomes]
+    rows, report = run_units_checked(
+        units, backend, store, desc="demonstrations", progress=progress
+    )
     tier_rows, wide_rows = rows[: len(tier)], rows[len(tier) :]
     demo_time = time.perf_counter() - start
 

@@ -627,7 +627,7 @@ def run(
         RuntimeError: if an episode's unit raised (the others are in ``units.jsonl``).
     """
     from experiments.provenance import file_sha256, machine_info, utc_now
-    from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
+    from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from wag_gym.evaluation.config import display_path
 
     start = time.perf_counter()
@@ -649,14 +649,13 @@ def run(
         )
         for s in exec_specs
     ]
-    outcomes = run_units(units, backend, store, desc="mismatch limits", progress=progress)
-    report = SweepReport.of(outcomes, backend)
-    if report.failed:
-        raise RuntimeError(report.failure_message())
-    records = [o.result for o in outcomes[: len(specs)]]
+    results, report = run_units_checked(
+        units, backend, store, desc="mismatch limits", progress=progress
+    )
+    records = results[: len(specs)]
     executions = [
-        {**o.result, "plant": s["plant_name"], "execution": s["execution"]}
-        for s, o in zip(exec_specs, outcomes[len(specs) :])
+        {**r, "plant": s["plant_name"], "execution": s["execution"]}
+        for s, r in zip(exec_specs, results[len(specs) :])
     ]
     task_set = cfg["task_seeds"]
     meta = {

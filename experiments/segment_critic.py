@@ -226,7 +226,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from experiments.clone_agent import model_env
     from experiments.provenance import file_sha256, machine_info, utc_now
     from experiments.segment_critic import branch_unit  # by reference, also from __main__
-    from experiments.sweep import Backend, SweepReport, Unit, UnitStore, run_units
+    from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
     from wag_gym.evaluation.config import display_path
 
@@ -242,11 +242,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
              for s in train + held]  # fmt: skip
     units += [Unit(f"wide|{s}", branch_unit, ({**base, "source": "wide", "seed": s},))
               for s in wide]  # fmt: skip
-    outcomes = run_units(units, backend, store, desc="branches", progress=progress)
-    report = SweepReport.of(outcomes, backend)
-    if report.failed:
-        raise RuntimeError(report.failure_message())
-    rows = [o.result for o in outcomes]
+    rows, report = run_units_checked(units, backend, store, desc="branches", progress=progress)
     n_train = len(train)
     fitted = _samples(rows[:n_train] + rows[n_train + len(held) :])
     held_data = _samples(rows[n_train : n_train + len(held)])

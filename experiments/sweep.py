@@ -46,6 +46,7 @@ __all__ = [
     "UnitStore",
     "SweepReport",
     "call_unit",
+    "run_units_checked",
     "add_backend_arguments",
     "backend_from_args",
     "run_units",
@@ -351,6 +352,28 @@ class SweepReport:
         first = "; ".join(f"{k}: {e}" for k, e in list(self.errors.items())[:shown])
         more = f" (and {self.failed - shown} more)" if self.failed > shown else ""
         return f"{self.failed} of {self.units} units raised: {first}{more}"
+
+
+def run_units_checked(
+    units: Sequence[Unit],
+    backend: Backend | None = None,
+    store: UnitStore | None = None,
+    desc: str = "sweep",
+    progress: bool = True,
+) -> tuple[list[Any], SweepReport]:
+    """:func:`run_units` for a script that needs every unit: their results in the order of
+    ``units`` and the sweep's :class:`SweepReport`.
+
+    Raises:
+        RuntimeError: if a unit raised (:meth:`SweepReport.failure_message`; the others are in
+            ``store``).
+    """
+    backend = backend or Backend()
+    outcomes = run_units(units, backend, store, desc=desc, progress=progress)
+    report = SweepReport.of(outcomes, backend)
+    if report.failed:
+        raise RuntimeError(report.failure_message())
+    return [o.result for o in outcomes], report
 
 
 def add_backend_arguments(parser: argparse.ArgumentParser, store: str | None = None) -> None:

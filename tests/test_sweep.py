@@ -16,7 +16,7 @@ import pytest
 
 from experiments.benchmark import episode_units, evaluate_entries, load_benchmark_config, main
 from experiments.speed.sweep import SWEEP_CONFIG, compare_records
-from experiments.sweep import Backend, Unit, UnitStore, run_units
+from experiments.sweep import Backend, Unit, UnitStore, run_units, run_units_checked
 
 
 def square(x: int, log: str) -> int:
@@ -44,6 +44,16 @@ def test_outcomes_come_back_in_unit_order_and_a_failing_unit_does_not_stop_the_r
     assert [o.result for o in out] == [9, None, 4]
     assert out[1].error.startswith("ValueError: negative input -1")
     assert _calls(log) == [3, -1, 2]
+
+
+def test_the_checked_sweep_returns_results_in_order_or_names_the_unit_that_raised(tmp_path):
+    log = tmp_path / "calls.txt"
+    results, report = run_units_checked(_units([3, 2], log), progress=False)
+    assert results == [9, 4] and (report.units, report.failed) == (2, 0)
+    store = UnitStore(tmp_path / "units.jsonl").start(False)
+    with pytest.raises(RuntimeError, match=r"^1 of 3 units raised: x=-1: ValueError: negative"):
+        run_units_checked(_units([3, -1, 2], log), store=store, progress=False)
+    assert sorted(store.read()) == ["x=-1", "x=2", "x=3"]  # the others are kept
 
 
 def test_a_resumed_sweep_recomputes_only_what_is_missing_or_failed(tmp_path):
