@@ -134,16 +134,68 @@ def test_the_integral_action_is_the_pi_law_on_the_pose_error(grasp):
     joint_states = [(v, 0.0) for v in theta]
     g, g_i, dt, n = 4.0, 10.0, task.dt, 7
     for gain_i in (0.0, g_i):
-        settings = ExecutionSettings(object_gain=g, object_integral_gain=gain_i)
         integral, records = np.zeros(3), np.zeros((4, N_FIELDS))
         for _ in range(n):
             offset, rate = _object_feedback(
-                p, codes, object_states, joint_states, q + OBJECT_MOTION, np.zeros(3), settings,
+                p, codes, object_states, joint_states, q + OBJECT_MOTION, np.zeros(3), g, gain_i,
                 dt, integral, records,
             )  # fmt: skip
         assert np.allclose(integral, n * dt * OBJECT_MOTION * (gain_i > 0), rtol=1e-12, atol=0)
         assert np.allclose(offset, (g + gain_i * n * dt) * plain, rtol=1e-9, atol=1e-15)
         assert np.allclose(rate, gain_i * plain, rtol=1e-9, atol=1e-15)
+
+
+def _executed(task, plan, theta, settings):
+    from wag_gym.sim.scene import GraspScene
+
+    with GraspScene(task) as scene:
+        scene.reset(task.q_start, theta)
+        return execute_plan(scene, plan, settings)
+
+
+def test_the_last_only_integral_acts_in_the_segment_that_ends_at_the_goal():
+    """``object_integral_last_only``: a segment that ends before ``t_goal`` executes exactly as
+    the proportional feedback, one that ends at ``t_goal`` exactly as the integral in every
+    segment; in a plan of several segments the integral starts at the last segment's first
+    instant."""
+    from wag_gym.mechanics.inverse import concatenate_results, solve_segment
+    from wag_gym.sim.executor import _integral_start
+
+    task = TaskParams()
+    env = WholeArmGraspEnv(physics="model")
+    env.reset(seed=0)
+    theta = env.grasp.theta
+    proportional = ExecutionSettings(object_gain=4.0)
+    everywhere = ExecutionSettings(object_gain=4.0, object_integral_gain=20.0)
+    last_only = ExecutionSettings(
+        object_gain=4.0, object_integral_gain=20.0, object_integral_last_only=True
+    )
+    first = solve_segment(task, ContactMode("-R-R"), 0.0, 0.5, theta)
+    whole = solve_segment(task, ContactMode("-R-R"), 0.0, task.t_goal, theta)
+    assert first.feasible and whole.feasible
+    for plan, same_as, other in (
+        (first, proportional, everywhere),
+        (whole, everywhere, proportional),
+    ):
+        got, want, not_want = (_executed(task, plan, theta, s) for s in (last_only, same_as, other))
+        for name in ("q", "theta", "tau"):
+            assert np.array_equal(getattr(got, name), getattr(want, name)), name
+        assert not np.array_equal(got.tau, not_want.tau)  # the two settings differ on it
+    second = solve_segment(
+        task,
+        ContactMode("-R-R"),
+        0.5,
+        task.t_goal,
+        first.theta[-1],
+        first.theta_dot[-1],
+        segment_index=1,
+    )
+    plan = concatenate_results([first, second])
+    start = _integral_start(plan, last_only, task.t_goal)
+    assert plan.t[start] == pytest.approx(0.5) and plan.segment[start] == plan.segment[-1]
+    assert np.all(plan.segment[:start] != plan.segment[-1])
+    assert _integral_start(plan, everywhere, task.t_goal) == 0
+    assert _integral_start(first, last_only, task.t_goal) == len(first.t)
 
 
 def test_the_rehearsal_world_executes_with_the_envs_settings():
@@ -165,6 +217,15 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
         (
             {"object_integral_gain": 2.0},
             r"object_integral_gain=2.0 needs object_gain > 0 .*, got object_gain=0.0",
+        ),
+        (
+            {"object_gain": 4.0, "object_integral_last_only": True},
+            r"object_integral_last_only=True needs object_integral_gain > 0 .*, got "
+            r"object_integral_gain=0",
+        ),
+        (
+            {"object_gain": 4.0, "object_integral_gain": 2.0, "object_integral_last_only": 1},
+            r"object_integral_last_only must be True or False, got 1",
         ),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),

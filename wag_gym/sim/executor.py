@@ -49,6 +49,13 @@ segment: a segment planned from PyBullet's measured state (the closed loop) star
 error, and the integral of the last plan's error would push the object off the new one. With
 ``g_I = 0`` (default) the feedback is the proportional one above, bit for bit.
 
+With ``object_integral_last_only`` the integral acts only in the plan's last segment, the one
+that ends at ``t_goal``, where the goal error is measured; every earlier segment runs the
+proportional feedback. On the held-out mismatch episodes the integral in every segment removed
+the agents' goal misses but lost about twice as many episodes to lost contacts, some of them in
+segments long before the goal (``results/closed_loop_integral``); this keeps the push for the
+segment whose end is judged.
+
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
 steps the object pose error to the plan and the contact state of each link against the plan's
@@ -92,11 +99,15 @@ class ExecutionSettings:
             tracks the planned joints alone.
         object_integral_gain: Gain ``g_I`` [1/s] of the feedback's integral action (module
             docstring); 0 (default) is none. Needs ``object_gain > 0``.
+        object_integral_last_only: Integrate only in the plan's last segment (the one that
+            ends at ``t_goal``); False (default) integrates in every segment. Needs
+            ``object_integral_gain > 0``.
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
             a step count that is not an integer >= 1, or an integral gain without
-            ``object_gain``.
+            ``object_gain``, or ``object_integral_last_only`` that is not a bool or is set
+            without an integral gain.
     """
 
     kp: float = 150.0
@@ -108,6 +119,7 @@ class ExecutionSettings:
     angle_tolerance: float = np.radians(5.0)
     object_gain: float = 0.0
     object_integral_gain: float = 0.0
+    object_integral_last_only: bool = False
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "object_gain", "object_integral_gain"):
@@ -123,6 +135,16 @@ class ExecutionSettings:
                 f"ExecutionSettings.object_integral_gain={self.object_integral_gain!r} needs "
                 f"object_gain > 0 (the integral acts through the object-pose feedback), got "
                 f"object_gain={self.object_gain!r}"
+            )
+        if not isinstance(self.object_integral_last_only, (bool, np.bool_)):
+            raise ValueError(
+                f"ExecutionSettings.object_integral_last_only must be True or False, got "
+                f"{self.object_integral_last_only!r}"
+            )
+        if self.object_integral_last_only and self.object_integral_gain == 0:
+            raise ValueError(
+                "ExecutionSettings.object_integral_last_only=True needs object_integral_gain > 0 "
+                "(it limits the integral action to the last segment), got object_integral_gain=0"
             )
 
     @classmethod
@@ -271,6 +293,7 @@ def execute_plan(
     gain = s.object_gain
     offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
     integral = np.zeros(3)  # the integral action's E, from zero in every segment
+    integrate_from = _integral_start(plan, s, scene.task.t_goal)
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
     records = np.zeros((4, N_FIELDS))
     if noise is not None:  # drawn for every step up front: the loop stays plain Python
@@ -327,7 +350,8 @@ def execute_plan(
                 hs,
                 plan.q[i],
                 plan.q_dot[i],
-                s,
+                s.object_gain,
+                s.object_integral_gain if i >= integrate_from else 0.0,
                 dt,
                 integral,
                 records,
@@ -374,14 +398,24 @@ def execute_plan(
     )
 
 
+def _integral_start(plan: PlanResult, settings: ExecutionSettings, t_goal: float) -> int:
+    """The first plan instant at which the integral action integrates: 0 (every instant), or
+    with ``object_integral_last_only`` the first instant of the plan's last segment when that
+    segment ends at ``t_goal`` (else none: ``len(plan.t)``)."""
+    if not settings.object_integral_last_only:
+        return 0
+    if plan.t[-1] < t_goal - 1e-9:
+        return len(plan.t)
+    return int(np.argmax(plan.segment == plan.segment[-1]))
+
+
 def _object_feedback(
-    p, codes, object_states, joint_states, q_plan, q_dot_plan, settings, dt, integral, records
+    p, codes, object_states, joint_states, q_plan, q_dot_plan, gain, gain_i, dt, integral, records
 ):
     """The reference offsets of the object-pose feedback (module docstring) at a measured state:
     ``g dtheta(q_plan - q)`` and ``g dtheta(q_dot_plan - q_dot)`` as lists (zero where
-    ``J_A`` is singular), with the integral action's terms when ``g_I > 0`` (``integral``, the
-    segment's ``E``, is advanced in place)."""
-    gain, gain_i = settings.object_gain, settings.object_integral_gain
+    ``J_A`` is singular), with the integral action's terms when ``g_I`` (``gain_i``) ``> 0``
+    (``integral``, the segment's ``E``, is advanced in place)."""
     q = np.array([st[0] for st in object_states])
     q_dot = np.array([st[1] for st in object_states])
     th = np.array([st[0] for st in joint_states])
