@@ -264,21 +264,33 @@ def test_the_feedback_configs_give_every_run_valid_settings():
             for e in under["policies"]} == {4.0, 6.0, 8.0}  # fmt: skip
     held_out = closed_loop["sections"]["mismatch"]
     integral = load_benchmark_config(CONFIG_DIR / "object_integral_gain_mismatch.yaml")
+    last = load_benchmark_config(CONFIG_DIR / "object_integral_last_mismatch.yaml")
     settings = [
         ExecutionSettings.of(e["env_kwargs"]["execution_settings"]) for e in integral["policies"]
     ]
-    assert {s.object_gain for s in settings} == {4.0}
+    last_settings = [
+        ExecutionSettings.of(e["env_kwargs"]["execution_settings"]) for e in last["policies"]
+    ]
+    assert {s.object_gain for s in settings + last_settings} == {4.0}
     assert {s.object_integral_gain for s in settings} == {0.0, 2.0, 5.0, 10.0, 20.0, 40.0}
-    # the held-out config runs the gain the train-split study picks: the smallest g_I with the most
-    # successes over its policies (results/object_integral_gain_mismatch/summary.json)
-    summary = json.loads((RESULTS / "object_integral_gain_mismatch" / "summary.json").read_text())
-    successes: dict[float, int] = {}
-    for entry, setting in zip(integral["policies"], settings, strict=True):
-        (train,) = [v for k, v in summary["policies"][entry["name"]].items() if k != "default"]
-        successes[setting.object_integral_gain] = (
-            successes.get(setting.object_integral_gain, 0) + train["n_success"]
-        )
-    picked = min(g for g, n in successes.items() if n == max(successes.values()))
+    assert {(s.object_integral_gain, s.object_integral_last_only) for s in last_settings} == {
+        (10.0, True), (20.0, True), (40.0, True)
+    }  # fmt: skip
+    # the held-out config runs the setting the train-split studies pick: the most successes over
+    # their policies, ties to the smaller g_I, then to the integral in every segment
+    # (results/object_integral_gain_mismatch and results/object_integral_last_mismatch)
+    successes: dict[tuple[float, bool], int] = {}
+    for name, study, study_settings in (
+        ("object_integral_gain_mismatch", integral, settings),
+        ("object_integral_last_mismatch", last, last_settings),
+    ):
+        summary = json.loads((RESULTS / name / "summary.json").read_text())
+        for entry, setting in zip(study["policies"], study_settings, strict=True):
+            (train,) = [v for k, v in summary["policies"][entry["name"]].items() if k != "default"]
+            key = (setting.object_integral_gain, setting.object_integral_last_only)
+            successes[key] = successes.get(key, 0) + train["n_success"]
+    picked, last_only = min(k for k, n in successes.items() if n == max(successes.values()))
+    assert not last_only
     chosen = load_closed_loop_config(CONFIG_DIR / "closed_loop_integral.yaml")
     for sec in chosen["sections"].values():
         for entry in sec["policies"]:
@@ -292,7 +304,7 @@ def test_the_feedback_configs_give_every_run_valid_settings():
             chosen["sections"]["mismatch"]["env_kwargs"]["execution_settings"]
         ).object_integral_gain
     )
-    for study in (under, integral):
+    for study in (under, integral, last):
         assert not set(study["task_seeds"]) & set(held_out["task_seeds"])
         assert (study["env"], study["env_seeds"], study["env_seed_stride"]) == (
             held_out["env"],

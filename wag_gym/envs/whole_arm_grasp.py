@@ -321,8 +321,9 @@ class WholeArmGraspEnv(gym.Env):
     * ``execution_settings``: PyBullet's executor (:class:`~wag_gym.sim.executor.ExecutionSettings`,
       or a mapping of its fields such as ``{"object_gain": 4.0}``: object-pose feedback within
       each segment, the joints' references following the measured object, and
-      ``"object_integral_gain"`` its integral action; default None, the PD tracking of the
-      planned joints alone).
+      ``"object_integral_gain"`` its integral action, ``"object_integral_last_only"`` that
+      action in the last segment alone; default None, the PD tracking of the planned joints
+      alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
@@ -365,7 +366,8 @@ class WholeArmGraspEnv(gym.Env):
       PyBullet world for plans rehearsed before they run). Then ``execution_settings`` also
       takes a mapping of the executor's fields, among them ``object_gain`` (object-pose
       feedback within a segment; default 0: unchanged behaviour). Then
-      ``object_integral_gain`` (its integral action; default 0: unchanged behaviour).
+      ``object_integral_gain`` (its integral action; default 0: unchanged behaviour). Then
+      ``object_integral_last_only`` (that action in the last segment alone; default False).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
