@@ -201,6 +201,7 @@ class PyBulletPhysics(_SceneOwner):
         self.solver_settings = solver_settings or SolverSettings()
         self.hold_time = float(hold_time)
         self._noise = None
+        self._separation = np.zeros(4)  # the contact feedback's S, carried across segments
 
     def reset(
         self,
@@ -222,6 +223,7 @@ class PyBulletPhysics(_SceneOwner):
                 np.random.default_rng(plant.noise_seed),
             )
         scene.reset(task.q_start, theta)
+        self._separation = np.zeros(4)
         # hold the grasp: the model's static torques of the initial state (the plan's first
         # instant)
         hold = solve_segment(
@@ -234,7 +236,7 @@ class PyBulletPhysics(_SceneOwner):
 
         if self._scene is None:
             raise RuntimeError("PyBulletPhysics.run() before reset()")
-        ex = execute_plan(self._scene, plan, self.settings, self._noise)
+        ex = execute_plan(self._scene, plan, self.settings, self._noise, self._separation)
         failure, code = "", FailureCode.NONE
         touching = ex.touching[-1] if len(ex.touching) else np.zeros(4, dtype=bool)
         contacts = tuple(int(k) for k in np.flatnonzero(touching))

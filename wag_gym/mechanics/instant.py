@@ -6,7 +6,8 @@
 * :func:`joint_motion_for_object_motion`: the same constraint rows at velocity level (eq. 15,
   18), the joint motion that carries the mode's contacts with an object motion, and
   :func:`object_feedback_motion`, both errors of the PyBullet executor's object-pose feedback
-  at one measured state;
+  at one measured state, and :func:`joint_motion_for_gap_closure`, the joint motion that closes
+  contact gaps with the object held (the executor's contact feedback);
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
 * :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
@@ -21,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from wag_gym.mechanics.assembly import constraint_rows, lcp_matrix
+from wag_gym.mechanics.assembly import constraint_rows, lcp_matrix, row_layout
 from wag_gym.mechanics.contact import (
     CF_BT,
     CF_GT,
@@ -47,6 +48,7 @@ __all__ = [
     "joint_acceleration",
     "joint_acceleration_from_records",
     "joint_motion_for_object_motion",
+    "joint_motion_for_gap_closure",
     "object_feedback_motion",
     "null_direction",
     "null_sign",
@@ -192,8 +194,43 @@ def joint_motion_for_object_motion(codes, C, dq):
         a singular ``J_A J_A^T`` (``J_A^T J_A``).
     """
     GA, JA, _, _, _ = constraint_rows(codes, C)
+    return _joint_motion_of_rows(JA, rmatvec(GA, dq))
+
+
+@njit(cache=True, error_model="numpy")
+def joint_motion_for_gap_closure(codes, C, closure):
+    """The joint motion that closes each contact's gap by ``closure[k]`` with the object held.
+
+    The normal row of a contact is the rate of its gap, ``v_N = G_N^T q_dot - J_N theta_dot``
+    (eq. 15), so with the object at rest the joints close the gap of link ``k`` by ``d_k`` and
+    keep every tangential row when ``J_A dtheta = b``, with ``b`` the closures on the normal
+    rows and zero on the tangential ones. Solved as :func:`joint_motion_for_object_motion`
+    (minimum norm, least squares for the whole-arm modes). The executor's contact feedback
+    (:mod:`wag_gym.sim.executor`).
+
+    Args:
+        codes: Mode codes per link.
+        C: Contact records of the state (the rows of the links in contact are read).
+        closure: Per link, the gap to close [m] (or its rate [m/s]); links outside the mode are
+            ignored.
+
+    Returns:
+        ``(dtheta, ok)``, as :func:`joint_motion_for_object_motion`.
+    """
+    _, JA, _, _, _ = constraint_rows(codes, C)
+    links, kinds, _, _ = row_layout(codes)
+    rhs = np.zeros(links.shape[0])
+    for i in range(links.shape[0]):
+        if kinds[i] == 0:
+            rhs[i] = closure[links[i]]
+    return _joint_motion_of_rows(JA, rhs)
+
+
+@njit(cache=True, error_model="numpy")
+def _joint_motion_of_rows(JA, rhs):
+    """``J_A dtheta = rhs``: the minimum-norm solution for at most four rows, least squares for
+    more; ``(zeros, False)`` without rows or for a singular system."""
     m = JA.shape[0]
-    rhs = rmatvec(GA, dq)
     if m == 0:
         return np.zeros(4), False
     if m <= 4:

@@ -56,6 +56,26 @@ the agents' goal misses but lost about twice as many episodes to lost contacts, 
 segments long before the goal (``results/closed_loop_integral``); this keeps the push for the
 segment whose end is judged.
 
+**Contact feedback** (``contact_gain`` ``g_c > 0`` [1/s], with ``g > 0``; beyond the paper). A
+plant whose links are thinner than the model's (the drawn link radius, up to 2 mm,
+:mod:`wag_gym.envs.mismatch`) puts a link that the plan has touching a gap away from the
+object: the joint PD holds it on the model's angles, and the contact is lost. That is the
+failure the feedback above does not reach (``results/closed_loop_integral``: lost contacts are
+most of the held-out agents' failures). The contact feedback integrates, for each link of the
+plan's mode, its measured separation from the object, ``d_k = max(distance_k, 0)`` (Bullet's
+closest points, at most ``contact_search`` away), ``S_k = sum d_k dt``, and closes it through
+the mode's normal rows with the object held:
+
+    theta_plan += dtheta_c(g_c S),   theta_dot_plan += dtheta_c(g_c d),
+
+where ``dtheta_c(b)`` solves ``J_A dtheta = b`` with ``b`` on the normal rows and zero on the
+tangential ones (:func:`~wag_gym.mechanics.instant.joint_motion_for_gap_closure`; the normal
+row is the gap's rate, eq. 15). A touching link adds nothing, so ``S_k`` holds the offset that
+brought it to the object. Unlike ``E``, ``S`` persists from segment to segment (the plant's
+geometry does not change at a switch) while the link stays in the mode, and restarts at zero
+when the link leaves it or the episode starts. With ``g_c = 0`` (default) the execution is the
+one above, bit for bit.
+
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
 steps the object pose error to the plan and the contact state of each link against the plan's
@@ -74,9 +94,9 @@ import numpy as np
 import pybullet
 
 from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
-from wag_gym.mechanics.instant import object_feedback_motion
+from wag_gym.mechanics.instant import joint_motion_for_gap_closure, object_feedback_motion
 from wag_gym.mechanics.inverse import PlanResult
-from wag_gym.modes import ContactMode
+from wag_gym.modes import NONE, ContactMode
 from wag_gym.sim.scene import GraspScene
 
 __all__ = ["ExecutionSettings", "ExecutionResult", "TorqueNoise", "execute_plan"]
@@ -102,12 +122,16 @@ class ExecutionSettings:
         object_integral_last_only: Integrate only in the plan's last segment (the one that
             ends at ``t_goal``); False (default) integrates in every segment. Needs
             ``object_integral_gain > 0``.
+        contact_gain: Gain ``g_c`` [1/s] of the contact feedback (module docstring); 0
+            (default) is none. Needs ``object_gain > 0``.
+        contact_search: Distance [m] within which a link's separation from the object is
+            measured; a link farther away counts as this far.
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
             a step count that is not an integer >= 1, or an integral gain without
-            ``object_gain``, or ``object_integral_last_only`` that is not a bool or is set
-            without an integral gain.
+            ``object_gain``, ``object_integral_last_only`` that is not a bool or is set
+            without an integral gain, or a contact gain without ``object_gain``.
     """
 
     kp: float = 150.0
@@ -120,11 +144,13 @@ class ExecutionSettings:
     object_gain: float = 0.0
     object_integral_gain: float = 0.0
     object_integral_last_only: bool = False
+    contact_gain: float = 0.0
+    contact_search: float = 0.005
 
     def __post_init__(self) -> None:
-        for name in ("kp", "kd", "object_gain", "object_integral_gain"):
+        for name in ("kp", "kd", "object_gain", "object_integral_gain", "contact_gain"):
             _check_number(name, getattr(self, name), positive=False)
-        for name in ("slip_threshold", "position_tolerance", "angle_tolerance"):
+        for name in ("slip_threshold", "position_tolerance", "angle_tolerance", "contact_search"):
             _check_number(name, getattr(self, name), positive=True)
         for name in ("contact_every", "lost_contact_steps"):
             value = getattr(self, name)
@@ -135,6 +161,11 @@ class ExecutionSettings:
                 f"ExecutionSettings.object_integral_gain={self.object_integral_gain!r} needs "
                 f"object_gain > 0 (the integral acts through the object-pose feedback), got "
                 f"object_gain={self.object_gain!r}"
+            )
+        if self.contact_gain > 0 and self.object_gain == 0:
+            raise ValueError(
+                f"ExecutionSettings.contact_gain={self.contact_gain!r} needs object_gain > 0 (the "
+                f"contact feedback uses its contact rows), got object_gain={self.object_gain!r}"
             )
         if not isinstance(self.object_integral_last_only, (bool, np.bool_)):
             raise ValueError(
@@ -248,6 +279,7 @@ def execute_plan(
     plan: PlanResult,
     settings: ExecutionSettings | None = None,
     noise: TorqueNoise | None = None,
+    separation: np.ndarray | None = None,
 ) -> ExecutionResult:
     """Run ``plan`` (one or more segments, already computed by the model) in ``scene``.
 
@@ -260,6 +292,8 @@ def execute_plan(
         plan: The model's plan (:func:`~wag_gym.mechanics.inverse.evaluate_plan` or a segment).
         settings: Gains and tolerances.
         noise: The actuators' torque noise (None: the applied torque is the commanded one).
+        separation: The contact feedback's ``S`` per link [m s], carried from segment to
+            segment and advanced in place (None: from zero).
 
     Returns:
         The :class:`ExecutionResult`; it stops at the first failure.
@@ -294,6 +328,10 @@ def execute_plan(
     offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
     integral = np.zeros(3)  # the integral action's E, from zero in every segment
     integrate_from = _integral_start(plan, s, scene.task.t_goal)
+    contact_gain = s.contact_gain if gain > 0 else 0.0
+    if separation is None:
+        separation = np.zeros(4)
+    closest = bc.getClosestPoints
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
     records = np.zeros((4, N_FIELDS))
     if noise is not None:  # drawn for every step up front: the loop stays plain Python
@@ -356,6 +394,11 @@ def execute_plan(
                 integral,
                 records,
             )
+            if contact_gain > 0:
+                offset, offset_rate = _contact_feedback(
+                    closest, hand, obj, codes_of[plan.modes[i]], s, dt, separation, records,
+                    offset, offset_rate,
+                )  # fmt: skip
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [
             fj[r] + kp * (rj[r] + offset[r] - hs[r][0]) + kd * (rdj[r] + offset_rate[r] - hs[r][1])
@@ -395,6 +438,30 @@ def execute_plan(
         failure_time=failure_time,
         new_contacts=new_contacts,
         mode_mismatch=mismatch / n_samples,
+    )
+
+
+def _contact_feedback(
+    closest, hand, obj, codes, settings, dt, separation, records, offset, offset_rate
+):
+    """The contact feedback's terms (module docstring) added to the reference offsets: each mode
+    link's measured separation ``d_k`` integrated into ``separation`` (in place; zeroed for the
+    links outside the mode) and closed through the normal rows of ``records`` (the contact
+    records :func:`_object_feedback` filled at this measured state)."""
+    gain, cap = settings.contact_gain, settings.contact_search
+    d = np.zeros(4)
+    for k in range(4):
+        if codes[k] == NONE:
+            separation[k] = 0.0
+            continue
+        points = closest(bodyA=hand, bodyB=obj, distance=cap, linkIndexA=k)
+        d[k] = max(min((cp[8] for cp in points), default=cap), 0.0)
+        separation[k] += d[k] * dt
+    c, _ = joint_motion_for_gap_closure(codes, records, gain * separation)
+    c_rate, _ = joint_motion_for_gap_closure(codes, records, gain * d)
+    return (
+        [offset[r] + c[r] for r in range(4)],
+        [offset_rate[r] + c_rate[r] for r in range(4)],
     )
 
 
