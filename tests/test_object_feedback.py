@@ -145,6 +145,89 @@ def test_the_integral_action_is_the_pi_law_on_the_pose_error(grasp):
         assert np.allclose(rate, gain_i * plain, rtol=1e-9, atol=1e-15)
 
 
+def test_the_gap_closure_closes_each_gap_by_its_amount_to_first_order(grasp):
+    """Finite differences at the paper's grasp (-R-R), the object held: moving the joints by
+    eps dtheta with ``J_A dtheta = b`` (``b`` a closure of link 1's gap on its normal row) closes
+    link 1's gap by eps times the closure and leaves link 3's to O(eps^2)."""
+    from wag_gym.mechanics.instant import joint_motion_for_gap_closure
+
+    _, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C0 = _records(p, q, theta)
+    closure = np.array([0.0, 1e-3, 0.0, 0.0])
+    dtheta, ok = joint_motion_for_gap_closure(codes, C0, closure)
+    assert ok and np.linalg.norm(dtheta) > 0
+    for eps in (1e-1, 1e-2):
+        moved = _records(p, q, theta + eps * dtheta)
+        closed = C0[1, CF_GAP] - moved[1, CF_GAP]
+        assert closed == pytest.approx(eps * closure[1], rel=20 * eps)
+        assert abs(moved[3, CF_GAP] - C0[3, CF_GAP]) < 50 * eps**2 * np.linalg.norm(dtheta) ** 2
+    # the closures of links outside the mode are ignored
+    outside = joint_motion_for_gap_closure(codes, C0, closure + np.array([5e-3, 0, 5e-3, 0]))[0]
+    assert np.array_equal(outside, dtheta)
+
+
+def test_the_contact_feedback_integrates_only_the_separation_of_the_modes_links(grasp):
+    """``_contact_feedback`` with a measured distance d on link 1 (separated), -0.2 mm on link 3
+    (touching) and a free link 0 with a stale S: after n steps S = (0, n dt d, 0, 0), the offsets
+    add ``dtheta_c(g_c S)`` and ``dtheta_c(g_c (0, d, 0, 0))`` to the ones given, and a link
+    farther than ``contact_search`` counts as that far."""
+    from wag_gym.mechanics.instant import joint_motion_for_gap_closure
+    from wag_gym.sim.executor import _contact_feedback
+
+    task, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C = _records(p, q, theta)
+    distances = {1: 1.5e-3, 3: -2e-4}
+
+    def closest(bodyA, bodyB, distance, linkIndexA):  # PyBullet's signature; [8] the distance
+        d = distances.get(linkIndexA)
+        return [] if d is None or d > distance else [(0,) * 8 + (d,)]
+
+    g_c, dt, n = 20.0, task.dt, 5
+    for search in (5e-3, 1e-3):  # the second puts link 1 beyond the search distance
+        settings = ExecutionSettings(object_gain=4.0, contact_gain=g_c, contact_search=search)
+        separation = np.array([7.0, 0.0, 0.0, 0.0])
+        given = [0.1, 0.2, 0.3, 0.4]
+        for _ in range(n):
+            offset, rate = _contact_feedback(
+                closest, 0, 1, codes, settings, dt, separation, C, given, given
+            )
+        d = min(distances[1], search)
+        assert np.allclose(separation, [0.0, n * dt * d, 0.0, 0.0], rtol=1e-12, atol=0)
+        want = joint_motion_for_gap_closure(codes, C, g_c * separation)[0]
+        want_rate = joint_motion_for_gap_closure(codes, C, np.array([0.0, g_c * d, 0.0, 0.0]))[0]
+        assert np.allclose(np.subtract(offset, given), want, rtol=1e-12, atol=1e-15)
+        assert np.allclose(np.subtract(rate, given), want_rate, rtol=1e-12, atol=1e-15)
+
+
+def test_the_contact_feedback_keeps_a_thinner_links_contact():
+    """Tier task 7 (train split) under a plant whose links are 2 mm thinner than the model's:
+    planner-1's plan loses link 0's contact in PyBullet with the object feedback alone, and
+    reaches the goal with the contact feedback added, from the same plan."""
+    from baselines.policies import make_policy
+    from wag_gym.envs.mismatch import PlantDraw
+    from wag_gym.evaluation.harness import evaluate
+
+    thin = PlantDraw(1.0, 1.0, 1.0, -0.002, (0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0)
+    outcomes = []
+    for contact_gain in (0.0, 20.0):
+        settings = {"object_gain": 4.0, "contact_gain": contact_gain}
+        kwargs = {"execution_settings": settings, "mismatch": thin, "feedback": "open"}
+        (record,) = evaluate(
+            make_policy("planner", it_max=1, seed=0),
+            "WholeArmGraspDexterousMismatch-v0",
+            [7],
+            physics="pybullet",
+            env_kwargs=kwargs,
+        )
+        outcomes.append(record)
+    alone, fed = outcomes
+    assert not alone.success and "lost contact on link 0" in alone.failure
+    assert fed.success  # the same plan: the failed episode's decisions are its first ones
+    assert fed.modes[: len(alone.modes)] == alone.modes
+
+
 def _executed(task, plan, theta, settings):
     from wag_gym.sim.scene import GraspScene
 
@@ -227,6 +310,12 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
             {"object_gain": 4.0, "object_integral_gain": 2.0, "object_integral_last_only": 1},
             r"object_integral_last_only must be True or False, got 1",
         ),
+        (
+            {"contact_gain": 20.0},
+            r"contact_gain=20.0 needs object_gain > 0 .*, got object_gain=0.0",
+        ),
+        ({"contact_gain": -1.0}, r"contact_gain must be a finite number >= 0, got -1.0"),
+        ({"contact_search": 0.0}, r"contact_search must be a finite number > 0, got 0.0"),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),
         ({"contact_every": 2.5}, r"contact_every must be an integer >= 1, got 2.5"),

@@ -9,8 +9,9 @@
 # (results/mismatch_limits). The contact feedback (ExecutionSettings.contact_gain g_c [1/s],
 # wag_gym/sim/executor.py) integrates each mode link's measured separation from the object and
 # closes it through the mode's normal rows. Here: the same draws (task N's own, env_seed_stride
-# 1000), the train split only, the chosen feedback (g = 4, g_I = 20) with g_c = 10, 20 and 50,
-# for the same three policies. Its g_c = 0 rows are object_integral_gain_mismatch's g_I = 20
+# 1000), the train split only, the chosen feedback (g = 4, g_I = 20) with g_c = 10, 20, 50 and
+# 100, for the same three policies (100 added after 50, the first grid's edge, had the most
+# successes). Its g_c = 0 rows are object_integral_gain_mismatch's g_I = 20
 # rows (the code path is the same bit for bit). The rule, as for g and g_I: the smallest g_c with
 # the most successes over the three policies' train episodes.
 
@@ -33,6 +34,9 @@ policies:
   - {name: fixed-4 gc=50, kind: fixed, params: {n_segments: 4}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
   - {name: planner-2 gc=50, kind: planner, params: {it_max: 2}, seeds: [0], env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
   - {name: model ensemble + branch and bound 60 top 3 improving 10 gc=50, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
+  - {name: fixed-4 gc=100, kind: fixed, params: {n_segments: 4}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 100.0}}}
+  - {name: planner-2 gc=100, kind: planner, params: {it_max: 2}, seeds: [0], env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 100.0}}}
+  - {name: model ensemble + branch and bound 60 top 3 improving 10 gc=100, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 100.0}}}
 
 reference: fixed-4 gc=10
 

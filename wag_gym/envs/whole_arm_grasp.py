@@ -322,8 +322,9 @@ class WholeArmGraspEnv(gym.Env):
       or a mapping of its fields such as ``{"object_gain": 4.0}``: object-pose feedback within
       each segment, the joints' references following the measured object, and
       ``"object_integral_gain"`` its integral action, ``"object_integral_last_only"`` that
-      action in the last segment alone; default None, the PD tracking of the planned joints
-      alone).
+      action in the last segment alone, ``"contact_gain"`` the contact feedback that closes a
+      mode link's measured separation from the object; default None, the PD tracking of the
+      planned joints alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
@@ -367,7 +368,9 @@ class WholeArmGraspEnv(gym.Env):
       takes a mapping of the executor's fields, among them ``object_gain`` (object-pose
       feedback within a segment; default 0: unchanged behaviour). Then
       ``object_integral_gain`` (its integral action; default 0: unchanged behaviour). Then
-      ``object_integral_last_only`` (that action in the last segment alone; default False).
+      ``object_integral_last_only`` (that action in the last segment alone; default False). Then
+      ``contact_gain`` and ``contact_search`` (the contact feedback; default 0: unchanged
+      behaviour).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
