@@ -328,6 +328,42 @@ def test_bad_execution_settings_raise_clear_errors(bad, message):
         gym.make("WholeArmGraspDexterous-v0", physics="model", execution_settings=bad)
 
 
+def test_the_contact_feedback_configs_run_the_gain_the_train_split_picks():
+    """The held-out contact-feedback config runs the g_c that the train-split study picks (the
+    smallest with the most successes over its policies, results/contact_gain_mismatch), on top
+    of the chosen g and g_I, and the study sees only the train split under the held-out draws'
+    convention."""
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import load_benchmark_config
+    from experiments.closed_loop import load_closed_loop_config
+
+    study = load_benchmark_config(CONFIG_DIR / "contact_gain_mismatch.yaml")
+    summary = json.loads((RESULTS / "contact_gain_mismatch" / "summary.json").read_text())
+    successes: dict[float, int] = {}
+    for entry in study["policies"]:
+        setting = ExecutionSettings.of(entry["env_kwargs"]["execution_settings"])
+        assert (setting.object_gain, setting.object_integral_gain) == (4.0, 20.0)
+        (train,) = [v for k, v in summary["policies"][entry["name"]].items() if k != "default"]
+        successes[setting.contact_gain] = (
+            successes.get(setting.contact_gain, 0) + train["n_success"]
+        )
+    assert set(successes) == {10.0, 20.0, 50.0, 100.0}
+    picked = min(g for g, n in successes.items() if n == max(successes.values()))
+    chosen = load_closed_loop_config(CONFIG_DIR / "closed_loop_contact.yaml")
+    held_out = chosen["sections"]["mismatch"]
+    for entry in held_out["policies"]:
+        setting = ExecutionSettings.of(
+            {**held_out["env_kwargs"], **entry["env_kwargs"]}.get("execution_settings")
+        )
+        assert (setting.object_gain, setting.object_integral_gain, setting.contact_gain) == (
+            4.0, 20.0, picked
+        )  # fmt: skip
+    assert not set(study["task_seeds"]) & set(held_out["task_seeds"])
+    assert (study["env"], study["env_seeds"], study["env_seed_stride"]) == (
+        held_out["env"], held_out["env_seeds"], held_out["env_seed_stride"]
+    )  # fmt: skip
+
+
 def test_the_feedback_configs_give_every_run_valid_settings():
     """The committed feedback configs load, and every entry's execution settings are valid with
     the gain the train-split study picks."""
