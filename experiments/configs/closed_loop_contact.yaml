@@ -50,11 +50,12 @@ sections:
 
 # planned vs executed object trajectories under the same mismatch draw: the planner's plan with
 # the object-pose feedback and its integral action ("open") and with the contact feedback too
-# ("closed")
+# ("closed"), on held-out task 26's first draw (its seed 27000: task N's own), where the first
+# loses link 0's contact at t = 0.15 s (results/closed_loop_integral)
 figure:
   env: WholeArmGraspDexterousMismatch-v0
-  task_seed: null
-  env_seed: 1
+  task_seed: 26
+  env_seed: 27000
   open: {name: planner-10 + object feedback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0, object_integral_gain: 20.0}}}
   closed: {name: planner-10 + contact feedback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: open, execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
 

@@ -328,7 +328,6 @@ def execute_plan(
     offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
     integral = np.zeros(3)  # the integral action's E, from zero in every segment
     integrate_from = _integral_start(plan, s, scene.task.t_goal)
-    contact_gain = s.contact_gain if gain > 0 else 0.0
     if separation is None:
         separation = np.zeros(4)
     closest = bc.getClosestPoints
@@ -394,7 +393,7 @@ def execute_plan(
                 integral,
                 records,
             )
-            if contact_gain > 0:
+            if s.contact_gain > 0:
                 offset, offset_rate = _contact_feedback(
                     closest, hand, obj, codes_of[plan.modes[i]], s, dt, separation, records,
                     offset, offset_rate,
