@@ -46,6 +46,11 @@ sections:
       - {name: planner-10 + contact feedback, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
       - {name: exhaustive + object feedback, kind: exhaustive, params: {grid: 0.25}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0}}}
       - {name: exhaustive + contact feedback, kind: exhaustive, params: {grid: 0.25}, env_kwargs: {execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
+      # the closed loop (each segment planned from PyBullet's measured state) with the same
+      # executor: issue 10's no-mismatch target against the open loop's rows above
+      - {name: fixed-4 + contact feedback closed loop, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: closed, execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
+      - {name: planner-10 + contact feedback closed loop, kind: planner, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: closed, execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
+      - {name: exhaustive + contact feedback closed loop, kind: exhaustive, params: {grid: 0.25}, env_kwargs: {feedback: closed, execution_settings: {object_gain: 4.0, object_integral_gain: 20.0, contact_gain: 50.0}}}
     reference: exhaustive + object feedback
 
 # planned vs executed object trajectories under the same mismatch draw: the planner's plan with
