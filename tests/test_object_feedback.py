@@ -78,20 +78,25 @@ def test_without_contacts_there_is_no_joint_motion():
     assert not ok and not dtheta.any()
 
 
+def _executed(task, plan, theta, settings):
+    from wag_gym.sim.scene import GraspScene
+
+    with GraspScene(task) as scene:
+        scene.reset(task.q_start, theta)
+        return execute_plan(scene, plan, settings)
+
+
 def test_a_zero_gain_is_todays_execution_bit_for_bit():
     from wag_gym.mechanics.inverse import solve_segment
-    from wag_gym.sim.scene import GraspScene
 
     task = TaskParams()
     env = WholeArmGraspEnv(physics="model")
     env.reset(seed=0)
     plan = solve_segment(task, ContactMode("-R-R"), 0.0, 0.5, env.grasp.theta)
-    results = []
-    for settings in (None, ExecutionSettings(object_gain=0.0)):
-        with GraspScene(task) as scene:
-            scene.reset(task.q_start, env.grasp.theta)
-            results.append(execute_plan(scene, plan, settings))
-    a, b = results
+    a, b = (
+        _executed(task, plan, env.grasp.theta, s)
+        for s in (None, ExecutionSettings(object_gain=0.0))
+    )
     for name in ("q", "q_dot", "theta", "theta_dot", "tau"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
     assert a.cost == b.cost
@@ -226,14 +231,6 @@ def test_the_contact_feedback_keeps_a_thinner_links_contact():
     assert not alone.success and "lost contact on link 0" in alone.failure
     assert fed.success  # the same plan: the failed episode's decisions are its first ones
     assert fed.modes[: len(alone.modes)] == alone.modes
-
-
-def _executed(task, plan, theta, settings):
-    from wag_gym.sim.scene import GraspScene
-
-    with GraspScene(task) as scene:
-        scene.reset(task.q_start, theta)
-        return execute_plan(scene, plan, settings)
 
 
 def test_the_last_only_integral_acts_in_the_segment_that_ends_at_the_goal():
