@@ -58,6 +58,7 @@ from experiments import CONFIG_DIR
 
 __all__ = [
     "demonstration_unit",
+    "demonstration_units",
     "check_wide_seeds",
     "model_env",
     "versus_planner",
@@ -175,6 +176,23 @@ def demonstration_unit(spec: dict) -> dict:
     return row
 
 
+def demonstration_units(cfg: dict) -> tuple[list, list[int]]:
+    """The config's demonstration units (:func:`demonstration_unit`, the tier's train tasks
+    first, then each wide draw's starts) and the tier tasks among them."""
+    from experiments.clone_agent import demonstration_unit as unit  # by reference (Ray)
+    from experiments.sweep import Unit
+    from wag_gym.envs.task_family import dexterous_split
+
+    base = {k: cfg[k] for k in ("env_id", "max_evaluations", "rehearse")}
+    tier = list(dexterous_split("train"))[: cfg["tier_tasks"]]
+    wide = list(range(*cfg["wide_seeds"]))
+    units = [Unit(f"tier|{s}", unit, ({**base, "source": "tier", "seed": s},)) for s in tier]
+    units += [Unit(f"wide|{s}" + (f"|grasp={k}" if k >= 0 else ""), unit,
+                   ({**base, "source": "wide", "seed": s, **({"grasp": k} if k >= 0 else {})},))
+              for s in wide for k in cfg["wide_grasps"]]  # fmt: skip
+    return units, tier
+
+
 def _bits(mask) -> str:
     return "".join("1" if b else "0" for b in mask)
 
@@ -236,20 +254,35 @@ def _arrays(rows: list[dict]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return obs, act, msk
 
 
-def _clone(cfg: dict, rows: list[dict], seed: int, epochs: int):
-    """A fresh MaskablePPO of the agent's config fitted to ``rows``' demonstrations."""
+def _clone(cfg: dict, rows: list[dict], seed: int, epochs: int, env=None, features=None):
+    """A fresh MaskablePPO of the agent's config fitted to ``rows``' demonstrations.
+
+    Args:
+        cfg: The checked config.
+        rows: The demonstration units' rows.
+        seed: The model's seed.
+        epochs: Full-batch steps of :func:`agents.imitation.behaviour_clone`.
+        env: The env the model is built on (default the config's encoded model env); its
+            observation space is the demonstrations' observations with ``features``' columns.
+        features: Per row, columns appended to each of its observations (None: none).
+    """
     from sb3_contrib import MaskablePPO
 
     from agents.imitation import behaviour_clone
 
     model = MaskablePPO(
         "MlpPolicy",
-        model_env(cfg["env_id"]),
+        model_env(cfg["env_id"]) if env is None else env,
         seed=seed,
         policy_kwargs={"net_arch": list(cfg["net_arch"])},
         device="cpu",
     )
-    losses = behaviour_clone(model, *_arrays(rows), epochs=epochs,
+    obs, act, msk = _arrays(rows)
+    if features is not None:
+        per_demo = [f for r, f in zip(rows, features) for _ in r["demos"]]
+        obs = np.concatenate([obs, np.asarray(per_demo, dtype=np.float32).reshape(len(obs), -1)],
+                             axis=1)  # fmt: skip
+    losses = behaviour_clone(model, obs, act, msk, epochs=epochs,
                              learning_rate=cfg["bc_learning_rate"])  # fmt: skip
     return model, losses
 
@@ -268,9 +301,8 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from agents.ship import ship_run
     from baselines.policies import GuidedPolicy, make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
-    from experiments.clone_agent import demonstration_unit  # by reference, also from __main__
     from experiments.provenance import file_sha256, machine_info, utc_now
-    from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
+    from experiments.sweep import Backend, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
     from wag_gym.evaluation.config import display_path
     from wag_gym.evaluation.sb3 import SB3Policy, load_agent, save_run
@@ -279,14 +311,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     start = time.perf_counter()
     backend = backend or Backend()
     store = UnitStore(out / "units.jsonl").start(resume)
-    base = {k: cfg[k] for k in ("env_id", "max_evaluations", "rehearse")}
-    tier = list(dexterous_split("train"))[: cfg["tier_tasks"]]
-    wide = list(range(*cfg["wide_seeds"]))
-    units = [Unit(f"tier|{s}", demonstration_unit, ({**base, "source": "tier", "seed": s},))
-             for s in tier]  # fmt: skip
-    units += [Unit(f"wide|{s}" + (f"|grasp={k}" if k >= 0 else ""), demonstration_unit,
-                   ({**base, "source": "wide", "seed": s, **({"grasp": k} if k >= 0 else {})},))
-              for s in wide for k in cfg["wide_grasps"]]  # fmt: skip
+    units, tier = demonstration_units(cfg)
     rows, report = run_units_checked(
         units, backend, store, desc="demonstrations", progress=progress
     )

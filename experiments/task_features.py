@@ -1,0 +1,355 @@
+"""Do the tier's clones lack the task's parameters? Clones that also observe them.
+
+    python -m experiments.task_features [--config experiments/configs/task_features.yaml]
+        [--out results/task_features] [--quick] [--resume] [--ray [--workers N]]
+
+The env's observation (:class:`~wag_gym.envs.WholeArmGraspEnv`) holds the time, the object's
+pose and its goal, the joints, the contacts and the mode, but not the task's friction, the
+ellipse's semi-axes, the object's mass or the links' radius. The wide family and the tier draw
+all of them (:data:`wag_gym.envs.task_family.WIDE_RANGES`), and friction decides which modes the
+friction pyramid admits (eq. 4). The clones of :mod:`experiments.clone_agent` fit their
+demonstrations less well with more draws (a final negative log-likelihood of 0.03-0.05 on the
+tier's train split alone, 0.14-0.16 with 800 draws), as if the cheapest plans of similar
+observations disagreed. This study tests that reading:
+
+1. **Demonstrations**: those of ``clone_config``
+   (:func:`experiments.clone_agent.demonstration_units`), taken from the store
+   ``demonstrations`` (the clone study's ``units.jsonl``; null: ``OUT/demonstrations.jsonl``)
+   where they are stored with the same fingerprint, else computed and added to it; and each
+   taught task's parameters (one unit per task, stored in ``OUT/units.jsonl``).
+2. **Clones per variant**: for each ``variants`` entry (a list of :data:`TASK_FEATURES`
+   names; ``[]`` is the clone study's own observation), per seed a fresh MaskablePPO fitted to
+   the demonstrations with those parameters appended to every observation, scaled to [0, 1]
+   over the wide family's ranges (``clone_agent._clone``), and the seeds' ensemble
+   (:class:`~wag_gym.evaluation.sb3.AgentEnsemble`). One unit per variant.
+3. **Evaluation**, model physics: each clone and ensemble alone on the tier's train and
+   held-out splits, and guiding a search of ``lookahead`` (``{budget, top_k}``,
+   :class:`baselines.policies.GuidedPolicy`) on the held-out split. The zero-decision plan
+   ``fixed-4`` is the reference row.
+
+An agent observes the parameters through :class:`TaskAware`, which appends them to the
+observation from the env's own task: the env is unchanged.
+
+Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config, wall times).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from experiments import CONFIG_DIR
+
+__all__ = ["TASK_FEATURES", "task_features", "TaskFeatures", "TaskAware", "run", "main"]
+
+DEFAULT_CONFIG = CONFIG_DIR / "task_features.yaml"
+CONFIG_KEYS = ("clone_config", "demonstrations", "variants", "lookahead")
+
+#: The task parameters an agent may observe: the wide family's range of each (its scale to [0, 1]).
+TASK_FEATURES = {
+    "mu": (0.1, 0.4),
+    "semi_axis_a": (0.17, 0.20),
+    "semi_axis_b": (0.13, 0.16),
+    "object_mass": (2.5, 3.5),
+    "link_radius": (0.005, 0.012),
+}
+
+
+def _raw(task) -> dict[str, float]:
+    return {
+        "mu": task.mu,
+        "semi_axis_a": task.semi_axes[0],
+        "semi_axis_b": task.semi_axes[1],
+        "object_mass": task.object_mass,
+        "link_radius": task.link_radius,
+    }
+
+
+def task_features(task, names) -> np.ndarray:
+    """The named parameters of ``task``, each scaled to [0, 1] over its range in
+    :data:`TASK_FEATURES` (float32; empty for no names).
+
+    Raises:
+        ValueError: naming an unknown parameter.
+    """
+    unknown = [n for n in names if n not in TASK_FEATURES]
+    if unknown:
+        raise ValueError(f"unknown task features {unknown}; known: {', '.join(TASK_FEATURES)}")
+    raw = _raw(task)
+    return np.array(
+        [(raw[n] - TASK_FEATURES[n][0]) / (TASK_FEATURES[n][1] - TASK_FEATURES[n][0])
+         for n in names], dtype=np.float32
+    )  # fmt: skip
+
+
+class TaskFeatures(gym.ObservationWrapper):
+    """The env's observation with :func:`task_features` of its current task appended (the
+    observation space a clone of a variant is built on)."""
+
+    def __init__(self, env: gym.Env, names) -> None:
+        super().__init__(env)
+        self.names = list(names)
+        task_features(env.unwrapped.task, self.names)  # checks the names
+        base = env.observation_space
+        n = len(self.names)
+        self.observation_space = gym.spaces.Box(
+            np.concatenate([base.low, np.full(n, -1.0, np.float32)]),
+            np.concatenate([base.high, np.full(n, 2.0, np.float32)]),
+            dtype=np.float32,
+        )
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return np.concatenate([observation, task_features(self.env.unwrapped.task, self.names)])
+
+
+class TaskAware:
+    """A rankable agent (an SB3 policy or an ensemble) that also observes the task's parameters.
+
+    ``act`` and ``action_ranking`` append :func:`task_features` of ``env.task`` to the
+    observation and pass it on, so the agent sees what :class:`TaskFeatures` showed it in
+    training, in any env of the tier (and in the planning copies a
+    :class:`~baselines.policies.GuidedPolicy` searches).
+
+    Args:
+        agent: The agent, with ``action_ranking(obs, env)`` and ``act(obs, env)``.
+        names: The :data:`TASK_FEATURES` it observes, in its training order.
+    """
+
+    rankable = True
+
+    def __init__(self, agent, names) -> None:
+        self.agent, self.names = agent, list(names)
+        self.name = getattr(agent, "name", "agent")
+        self.n_evaluations = None
+        self.planned_cost = None
+
+    def _observed(self, obs: np.ndarray, env) -> np.ndarray:
+        task = getattr(env, "unwrapped", env).task
+        return np.concatenate([np.asarray(obs, np.float32), task_features(task, self.names)])
+
+    def reset(self, env) -> None:
+        self.agent.reset(env)
+
+    def action_ranking(self, obs: np.ndarray, env) -> list:
+        return self.agent.action_ranking(self._observed(obs, env), env)
+
+    def act(self, obs: np.ndarray, env):
+        return self.agent.act(self._observed(obs, env), env)
+
+
+def task_parameter_unit(spec: dict) -> dict:
+    """A taught task's parameters (a sweep unit: ``source`` ``"tier"`` or ``"wide"``, ``seed``)."""
+    from wag_gym.envs.task_family import dexterous_task, seeded_wide_task
+
+    task = dexterous_task(spec["seed"])[0] if spec["source"] == "tier" else (
+        seeded_wide_task(spec["seed"]).task)  # fmt: skip
+    return _raw(task)
+
+
+class _Parameters:
+    """A task-like record of :func:`task_parameter_unit`'s row (what :func:`task_features`
+    reads)."""
+
+    def __init__(self, row: dict) -> None:
+        self.mu, self.object_mass = row["mu"], row["object_mass"]
+        self.link_radius = row["link_radius"]
+        self.semi_axes = (row["semi_axis_a"], row["semi_axis_b"])
+
+
+def variant_unit(spec: dict) -> dict:
+    """One variant's clones and their ensemble, fitted and evaluated (a sweep unit).
+
+    Args:
+        spec: ``clone`` (the clone study's checked config), ``names`` (the observed
+            parameters), ``rows`` (the demonstration rows), ``parameters`` (each row's task
+            parameters) and ``lookahead`` (``{budget, top_k}``).
+
+    Returns:
+        ``{label: {split: evaluate_on_tier row}}`` and the fits' ``losses`` per seed.
+    """
+    import torch
+
+    from baselines.policies import GuidedPolicy
+    from experiments.agent_limits import evaluate_on_tier
+    from experiments.clone_agent import _clone, model_env
+    from wag_gym.envs.task_family import dexterous_split
+    from wag_gym.evaluation.sb3 import AgentEnsemble, SB3Policy
+
+    torch.set_num_threads(1)
+    cfg, names, look = spec["clone"], spec["names"], spec["lookahead"]
+    base = model_env(cfg["env_id"])
+    env = TaskFeatures(base, names)
+    features = [task_features(_Parameters(p), names) for p in spec["parameters"]]
+    levels = base.get_wrapper_attr("null_levels")
+    tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in ("train", "held_out")}
+    members, losses, rows = [], {}, {}
+    for seed in cfg["bc_seeds"]:
+        model, fit = _clone(cfg, spec["rows"], seed, cfg["bc_epochs"], env, features)
+        members.append(SB3Policy(model, name=f"clone seed {seed}", null_levels=levels))
+        losses[str(seed)] = [fit[0], fit[-1]]
+    agents = [(m.name, m) for m in members]
+    if len(members) > 1:
+        agents.append(("ensemble", AgentEnsemble(members)))
+    for label, agent in agents:
+        aware = TaskAware(agent, names)
+        rows[label] = {s: evaluate_on_tier(aware, tasks[s]) for s in tasks}
+        guided = GuidedPolicy(aware, max_evaluations=look["budget"], top_k=look["top_k"])
+        rows[f"{label} + lookahead {look['budget']} top {look['top_k']}"] = {
+            "held_out": evaluate_on_tier(guided, tasks["held_out"])
+        }
+    return {"rows": rows, "losses": losses}
+
+
+def _check_config(cfg: dict) -> dict:
+    from wag_gym.evaluation.config import UsageError
+
+    variants = cfg["variants"]
+    if not (isinstance(variants, dict) and variants and all(
+            isinstance(v, list) and all(n in TASK_FEATURES for n in v) for v in variants.values())):
+        raise UsageError(
+            f"variants must map names to lists of task features ({', '.join(TASK_FEATURES)}), "
+            f"got {variants!r}"
+        )  # fmt: skip
+    look = cfg["lookahead"]
+    if not (isinstance(look, dict) and set(look) == {"budget", "top_k"} and all(
+            isinstance(look[k], int) and not isinstance(look[k], bool) and look[k] >= 1
+            for k in look)):
+        raise UsageError(f"lookahead must be {{budget: N >= 1, top_k: K >= 1}}, got {look!r}")
+    return cfg
+
+
+def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: bool = False,
+        progress: bool = True) -> dict:  # fmt: skip
+    """The three steps (module docstring) with checked configs; writes the outputs.
+
+    Raises:
+        RuntimeError: if a unit raised (the others are stored).
+    """
+    from baselines.policies import make_policy
+    from experiments.agent_limits import SPLITS, evaluate_on_tier
+    from experiments.clone_agent import demonstration_units
+    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
+    from experiments.task_features import task_parameter_unit, variant_unit  # by reference
+    from wag_gym.envs.task_family import dexterous_split
+    from wag_gym.evaluation.config import display_path
+
+    start = time.perf_counter()
+    backend = backend or Backend()
+    units, _ = demonstration_units(clone)
+    demo_path = cfg["demonstrations"] or out / "demonstrations.jsonl"
+    demo_store = UnitStore(demo_path).start(True)
+    rows, demo_report = run_units_checked(units, backend, demo_store, "demonstrations", progress)
+    taught = [(u, r) for u, r in zip(units, rows) if r["demos"]]
+    store = UnitStore(out / "units.jsonl").start(resume)
+    tasks = sorted({u.args[0]["source"] + "|" + str(u.args[0]["seed"]) for u, _ in taught})
+    parameter_units = [Unit(f"task|{k}", task_parameter_unit,
+                            ({"source": k.split("|")[0], "seed": int(k.split("|")[1])},))
+                       for k in tasks]  # fmt: skip
+    found, _ = run_units_checked(parameter_units, backend, store, "task parameters", progress)
+    by_task = dict(zip(tasks, found))
+    parameters = [by_task[f"{u.args[0]['source']}|{u.args[0]['seed']}"] for u, _ in taught]
+    variant_units = [
+        Unit(f"variant|{name}", variant_unit, ({
+            "clone": {k: clone[k] for k in ("env_id", "eval_tasks", "bc_seeds", "bc_epochs",
+                                             "bc_learning_rate", "net_arch")},
+            "names": names, "rows": [r for _, r in taught], "parameters": parameters,
+            "lookahead": cfg["lookahead"]},))
+        for name, names in cfg["variants"].items()
+    ]  # fmt: skip
+    results, report = run_units_checked(variant_units, backend, store, "variants", progress)
+    fixed = make_policy("fixed", n_segments=4)
+    split_tasks = {s: list(dexterous_split(s))[: clone["eval_tasks"]] for s in SPLITS}
+    reference = {s: evaluate_on_tier(fixed, split_tasks[s]) for s in SPLITS}
+    summary = {
+        "command": command,
+        "config": display_path(cfg["path"]),
+        "config_sha256": file_sha256(cfg["path"]),
+        "clone_config": display_path(clone["path"]),
+        "clone_config_sha256": file_sha256(clone["path"]),
+        "settings": {k: cfg[k] for k in CONFIG_KEYS},
+        "machine": machine_info(),
+        "finished": utc_now(),
+        "backend": report.backend,
+        "demonstrations_resumed": demo_report.resumed,
+        "unit_wall_time": report.unit_wall_time + demo_report.unit_wall_time,
+        "wall_time": time.perf_counter() - start,
+        "taught_tasks": len(taught),
+        "decisions": int(sum(len(r["demos"]) for _, r in taught)),
+        "fixed-4": reference,
+        "variants": {name: res for name, res in zip(cfg["variants"], results)},
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+    (out / "table.md").write_text(_table(summary, split_tasks))
+    return summary
+
+
+def _table(s: dict, tasks: dict) -> str:
+    from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, policy_table_row
+
+    m = s["machine"]
+    lines = [
+        "# Clones that also observe the task's parameters",
+        "",
+        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
+        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
+        f"{s['wall_time']:.0f} s ({s['unit_wall_time']:.0f} s of unit time; "
+        f"{s['demonstrations_resumed']} demonstration units resumed). Config `{s['config']}` "
+        f"(SHA-256 {s['config_sha256'][:12]}), demonstrations of `{s['clone_config']}` "
+        f"(SHA-256 {s['clone_config_sha256'][:12]}): {s['decisions']} decisions on "
+        f"{s['taught_tasks']} taught tasks. Model physics; the tier's train split "
+        f"({len(tasks['train'])} tasks) and held-out split ({len(tasks['held_out'])} tasks).",
+        "",
+        *POLICY_TABLE_HEAD,
+        policy_table_row(FIXED4_LABEL, s["fixed-4"]),
+    ]
+    for name, res in s["variants"].items():
+        observed = ", ".join(s["settings"]["variants"][name]) or "the env's observation only"
+        for label, row in res["rows"].items():
+            lines.append(policy_table_row(f"{label} [{name}: {observed}]", row))
+    lines += ["", "Behaviour cloning, final negative log-likelihood per seed: " + "; ".join(
+        f"{name} " + ", ".join(f"{v[1]:.3f}" for v in res["losses"].values())
+        for name, res in s["variants"].items()) + ".", ""]  # fmt: skip
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring); returns the exit status."""
+    from experiments import experiment_parser
+    from experiments.clone_agent import CONFIG_KEYS as CLONE_KEYS
+    from experiments.clone_agent import OPTIONAL_KEYS as CLONE_OPTIONAL
+    from experiments.clone_agent import _check_config as check_clone
+    from experiments.sweep import add_backend_arguments, backend_from_args
+    from wag_gym.cli import report, writable_dir
+    from wag_gym.evaluation.config import load_config
+
+    parser = experiment_parser("task_features", __doc__, DEFAULT_CONFIG, "results/task_features")
+    add_backend_arguments(parser, store="OUT/units.jsonl")
+    try:
+        args = parser.parse_args(argv)
+        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+        clone = check_clone(load_config(cfg["clone_config"], (*CLONE_KEYS, *CLONE_OPTIONAL),
+                                        args.quick))  # fmt: skip
+        out = writable_dir(args.out)
+        command = "python -m experiments.task_features" + (" --quick" if args.quick else "")
+        if args.config != str(DEFAULT_CONFIG):
+            command += f" --config {cfg['path']}"
+        s = run(cfg, clone, out, command, backend_from_args(args), args.resume,
+                not args.no_progress)  # fmt: skip
+    except (ValueError, OSError) as exc:
+        return report(exc)
+    except RuntimeError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {out}/table.md ({s['wall_time']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
