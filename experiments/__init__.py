@@ -16,6 +16,8 @@
   bound plans on the train split and many wide-family draws (``results/dexterous_clone``);
 * :mod:`experiments.segment_critic` - a critic of the agents' decisions learned from every
   segment those searches solved, and the agents behind it (``results/segment_critic``);
+* :mod:`experiments.task_features` - clones of the same demonstrations that also observe the
+  task's friction, semi-axes, mass and link radius (``results/task_features``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.mismatch_limits` - what limits the closed loop under mismatch: what each

@@ -313,6 +313,10 @@ def _table(s: dict, tasks: dict) -> str:
         observed = ", ".join(s["settings"]["variants"][name]) or "the env's observation only"
         for label, row in res["rows"].items():
             lines.append(policy_table_row(f"{label} [{name}: {observed}]", row))
+    lines += ["", "Segments the lookahead solved per held-out task (mean): " + "; ".join(
+        f"{name} " + ", ".join(f"{row['held_out']['segments']:.1f}"
+                               for label, row in res["rows"].items() if "lookahead" in label)
+        for name, res in s["variants"].items()) + " (the clones' seeds, then the ensemble)."]
     lines += ["", "Behaviour cloning, final negative log-likelihood per seed: " + "; ".join(
         f"{name} " + ", ".join(f"{v[1]:.3f}" for v in res["losses"].values())
         for name, res in s["variants"].items()) + ".", ""]  # fmt: skip
