@@ -45,7 +45,15 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["TASK_FEATURES", "task_features", "TaskFeatures", "TaskAware", "run", "main"]
+__all__ = [
+    "TASK_FEATURES",
+    "task_parameters",
+    "task_features",
+    "TaskFeatures",
+    "TaskAware",
+    "run",
+    "main",
+]
 
 DEFAULT_CONFIG = CONFIG_DIR / "task_features.yaml"
 CONFIG_KEYS = ("clone_config", "demonstrations", "variants", "lookahead")
@@ -60,7 +68,8 @@ TASK_FEATURES = {
 }
 
 
-def _raw(task) -> dict[str, float]:
+def task_parameters(task) -> dict[str, float]:
+    """The :data:`TASK_FEATURES` of a :class:`~wag_gym.task.TaskParams`, unscaled (SI units)."""
     return {
         "mu": task.mu,
         "semi_axis_a": task.semi_axes[0],
@@ -70,9 +79,9 @@ def _raw(task) -> dict[str, float]:
     }
 
 
-def task_features(task, names) -> np.ndarray:
-    """The named parameters of ``task``, each scaled to [0, 1] over its range in
-    :data:`TASK_FEATURES` (float32; empty for no names).
+def task_features(parameters: dict[str, float], names) -> np.ndarray:
+    """The named ones of ``parameters`` (:func:`task_parameters`), each scaled to [0, 1] over
+    its range in :data:`TASK_FEATURES` (float32; empty for no names).
 
     Raises:
         ValueError: naming an unknown parameter.
@@ -80,9 +89,8 @@ def task_features(task, names) -> np.ndarray:
     unknown = [n for n in names if n not in TASK_FEATURES]
     if unknown:
         raise ValueError(f"unknown task features {unknown}; known: {', '.join(TASK_FEATURES)}")
-    raw = _raw(task)
     return np.array(
-        [(raw[n] - TASK_FEATURES[n][0]) / (TASK_FEATURES[n][1] - TASK_FEATURES[n][0])
+        [(parameters[n] - TASK_FEATURES[n][0]) / (TASK_FEATURES[n][1] - TASK_FEATURES[n][0])
          for n in names], dtype=np.float32
     )  # fmt: skip
 
@@ -94,7 +102,7 @@ class TaskFeatures(gym.ObservationWrapper):
     def __init__(self, env: gym.Env, names) -> None:
         super().__init__(env)
         self.names = list(names)
-        task_features(env.unwrapped.task, self.names)  # checks the names
+        task_features(task_parameters(env.unwrapped.task), self.names)  # checks the names
         base = env.observation_space
         n = len(self.names)
         self.observation_space = gym.spaces.Box(
@@ -104,7 +112,8 @@ class TaskFeatures(gym.ObservationWrapper):
         )
 
     def observation(self, observation: np.ndarray) -> np.ndarray:
-        return np.concatenate([observation, task_features(self.env.unwrapped.task, self.names)])
+        features = task_features(task_parameters(self.env.unwrapped.task), self.names)
+        return np.concatenate([observation, features])
 
 
 class TaskAware:
@@ -130,7 +139,8 @@ class TaskAware:
 
     def _observed(self, obs: np.ndarray, env) -> np.ndarray:
         task = getattr(env, "unwrapped", env).task
-        return np.concatenate([np.asarray(obs, np.float32), task_features(task, self.names)])
+        features = task_features(task_parameters(task), self.names)
+        return np.concatenate([np.asarray(obs, np.float32), features])
 
     def reset(self, env) -> None:
         self.agent.reset(env)
@@ -148,17 +158,7 @@ def task_parameter_unit(spec: dict) -> dict:
 
     task = dexterous_task(spec["seed"])[0] if spec["source"] == "tier" else (
         seeded_wide_task(spec["seed"]).task)  # fmt: skip
-    return _raw(task)
-
-
-class _Parameters:
-    """A task-like record of :func:`task_parameter_unit`'s row (what :func:`task_features`
-    reads)."""
-
-    def __init__(self, row: dict) -> None:
-        self.mu, self.object_mass = row["mu"], row["object_mass"]
-        self.link_radius = row["link_radius"]
-        self.semi_axes = (row["semi_axis_a"], row["semi_axis_b"])
+    return task_parameters(task)
 
 
 def variant_unit(spec: dict) -> dict:
@@ -184,7 +184,7 @@ def variant_unit(spec: dict) -> dict:
     cfg, names, look = spec["clone"], spec["names"], spec["lookahead"]
     base = model_env(cfg["env_id"])
     env = TaskFeatures(base, names)
-    features = [task_features(_Parameters(p), names) for p in spec["parameters"]]
+    features = [task_features(p, names) for p in spec["parameters"]]
     levels = base.get_wrapper_attr("null_levels")
     tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in ("train", "held_out")}
     members, losses, rows = [], {}, {}
@@ -251,7 +251,7 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
     parameter_units = [Unit(f"task|{k}", task_parameter_unit,
                             ({"source": k.split("|")[0], "seed": int(k.split("|")[1])},))
                        for k in tasks]  # fmt: skip
-    found, _ = run_units_checked(parameter_units, backend, store, "task parameters", progress)
+    found, own = run_units_checked(parameter_units, backend, store, "task parameters", progress)
     by_task = dict(zip(tasks, found))
     parameters = [by_task[f"{u.args[0]['source']}|{u.args[0]['seed']}"] for u, _ in taught]
     variant_units = [
@@ -277,7 +277,8 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
         "finished": utc_now(),
         "backend": report.backend,
         "demonstrations_resumed": demo_report.resumed,
-        "unit_wall_time": report.unit_wall_time + demo_report.unit_wall_time,
+        "unit_wall_time": own.unit_wall_time + report.unit_wall_time,
+        "demonstration_unit_wall_time": demo_report.unit_wall_time,
         "wall_time": time.perf_counter() - start,
         "taught_tasks": len(taught),
         "decisions": int(sum(len(r["demos"]) for _, r in taught)),
@@ -299,8 +300,10 @@ def _table(s: dict, tasks: dict) -> str:
         "",
         f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
         f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
-        f"{s['wall_time']:.0f} s ({s['unit_wall_time']:.0f} s of unit time; "
-        f"{s['demonstrations_resumed']} demonstration units resumed). Config `{s['config']}` "
+        f"{s['wall_time']:.0f} s ({s['unit_wall_time']:.0f} s of unit time for the task "
+        f"parameters and the variants, as stored; {s['demonstrations_resumed']} demonstration "
+        f"units resumed, {s['demonstration_unit_wall_time']:.0f} s of unit time as stored). "
+        f"Config `{s['config']}` "
         f"(SHA-256 {s['config_sha256'][:12]}), demonstrations of `{s['clone_config']}` "
         f"(SHA-256 {s['clone_config_sha256'][:12]}): {s['decisions']} decisions on "
         f"{s['taught_tasks']} taught tasks. Model physics; the tier's train split "

@@ -19,14 +19,15 @@ ALL = list(tf.TASK_FEATURES)
 def test_task_features_scale_each_parameter_over_the_wide_family():
     """The paper's task sits where its values lie in each range; a parameter at a range's end
     maps to 0 or 1; an unknown name is refused by name."""
-    f = tf.task_features(DEFAULT_TASK, ALL)
+    f = tf.task_features(tf.task_parameters(DEFAULT_TASK), ALL)
     expected = [(0.2 - 0.1) / 0.3, (0.185 - 0.17) / 0.03, (0.15 - 0.13) / 0.03, 0.5,
                 (0.010 - 0.005) / 0.007]  # fmt: skip
     assert f.dtype == np.float32 and np.allclose(f, expected, atol=1e-6)
-    assert tf.task_features(DEFAULT_TASK.replace(mu=0.4), ["mu"])[0] == pytest.approx(1.0)
-    assert tf.task_features(DEFAULT_TASK, []).shape == (0,)
+    at_end = tf.task_parameters(DEFAULT_TASK.replace(mu=0.4))
+    assert tf.task_features(at_end, ["mu"])[0] == pytest.approx(1.0)
+    assert tf.task_features(at_end, []).shape == (0,)
     with pytest.raises(ValueError, match="'friction'"):
-        tf.task_features(DEFAULT_TASK, ["friction"])
+        tf.task_features(at_end, ["friction"])
 
 
 class _Recorder:
@@ -62,7 +63,7 @@ def test_task_aware_appends_the_env_tasks_parameters_as_the_wrapper_does():
         assert wrapped.observation_space.contains(obs)
         aware.action_ranking(base, env.unwrapped)
         seen.append(agent.seen[-2])
-    assert seen[0] == pytest.approx((0.15 - 0.1) / 0.3) and seen[1] == pytest.approx(0.25 / 0.3 * 1)
+    assert seen == pytest.approx([(0.15 - 0.1) / 0.3, (0.35 - 0.1) / 0.3])
     env.close()
 
 
