@@ -20,6 +20,8 @@
   task's friction, semi-axes, mass and link radius (``results/task_features``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
+* :mod:`experiments.segment_costs` - executed against planned cost per segment, open loop
+  against closed loop, without mismatch (``results/segment_costs``);
 * :mod:`experiments.mismatch_limits` - what limits the closed loop under mismatch: what each
   drawn plant admits in the model, and which drawn quantity breaks the execution
   (``results/mismatch_limits``);

@@ -440,3 +440,26 @@ def test_receding_max_segment_cuts_every_segment_and_replans():
     assert spans[-1] < 0.25 + env.min_segment
     with pytest.raises(ValueError, match="max_segment must be None or a time > 0"):
         RecedingHorizonPolicy(max_segment=0.0)
+
+
+def test_segment_costs_add_up_to_the_harness_episode_cost(tmp_path):
+    """experiments.segment_costs: the per-segment executed costs add up to the executed cost the
+    harness records for the same episode, the planned ones to the plan's cost, and the first
+    window is part of its segment."""
+    from experiments import segment_costs
+
+    assert segment_costs.main(["--quick", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    settings = s["settings"]["execution_settings"]
+    for feedback in ("open", "closed"):
+        e = s["episodes"][f"fixed-4|{feedback}"]
+        kwargs = {"feedback": feedback, "execution_settings": settings}
+        record = evaluate(make_policy("fixed", n_segments=4), env_kwargs=kwargs)[0]
+        assert e["success"] and record.success
+        assert e["executed"] == pytest.approx(record.cost, rel=1e-12)
+        assert e["planned"] == pytest.approx(record.planned_cost, rel=1e-12)
+        assert len(e["segments"]) == 4
+        assert all(0 < r["first"] < r["executed"] for r in e["segments"])
+    # the first segment starts from the same state either way; the later ones differ
+    open_, closed = (s["episodes"][f"fixed-4|{f}"]["segments"] for f in ("open", "closed"))
+    assert open_[0] == closed[0] and open_[1] != closed[1]
