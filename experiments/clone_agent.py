@@ -301,7 +301,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from agents.ship import ship_run
     from baselines.policies import GuidedPolicy, make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
-    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.provenance import study_provenance
     from experiments.sweep import Backend, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
     from wag_gym.evaluation.config import display_path
@@ -384,12 +384,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
                                          for s in cfg["bc_seeds"]]})  # fmt: skip
     shipped = display_path(ship_run(runs / f"seed_{cfg['ship_seed']}")) if ship else None
     summary = {
-        "command": command,
-        "config": display_path(cfg["path"]),
-        "config_sha256": file_sha256(cfg["path"]),
-        "settings": {k: cfg.get(k) for k in (*CONFIG_KEYS, *OPTIONAL_KEYS)},
-        "machine": machine_info(),
-        "finished": utc_now(),
+        **study_provenance(command, cfg, (*CONFIG_KEYS, *OPTIONAL_KEYS)),
         "backend": report.backend,
         "resumed": report.resumed,
         "unit_wall_time": report.unit_wall_time,

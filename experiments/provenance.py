@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["machine_info", "file_sha256", "utc_now"]
+__all__ = ["machine_info", "file_sha256", "utc_now", "study_provenance"]
 
 
 def machine_info() -> dict:
@@ -46,3 +46,18 @@ def file_sha256(path: str | Path) -> str:
 def utc_now() -> str:
     """The current UTC time, ISO 8601 to the second."""
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def study_provenance(command: str, cfg: dict, keys) -> dict:
+    """The head of a config-driven study's ``summary.json``: its command, its config (path for
+    display and SHA-256), the config's ``keys`` as run, the machine and the time it finished."""
+    from wag_gym.evaluation.config import display_path
+
+    return {
+        "command": command,
+        "config": display_path(cfg["path"]),
+        "config_sha256": file_sha256(cfg["path"]),
+        "settings": {k: cfg.get(k) for k in keys},
+        "machine": machine_info(),
+        "finished": utc_now(),
+    }

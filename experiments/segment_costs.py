@@ -72,8 +72,7 @@ def segment_costs(policy, env_id: str, feedback: str, execution_settings: dict,
 def run(cfg: dict, out: Path, command: str) -> dict:
     """Every policy under every feedback; writes the outputs."""
     from baselines.policies import make_policy
-    from experiments.provenance import file_sha256, machine_info, utc_now
-    from wag_gym.evaluation.config import display_path
+    from experiments.provenance import study_provenance
 
     start = time.perf_counter()
     episodes = {}
@@ -84,12 +83,7 @@ def run(cfg: dict, out: Path, command: str) -> dict:
                 policy, cfg["env"], feedback, cfg["execution_settings"], cfg["window"]
             )
     summary = {
-        "command": command,
-        "config": display_path(cfg["path"]),
-        "config_sha256": file_sha256(cfg["path"]),
-        "settings": {k: cfg[k] for k in CONFIG_KEYS},
-        "machine": machine_info(),
-        "finished": utc_now(),
+        **study_provenance(command, cfg, CONFIG_KEYS),
         "wall_time": time.perf_counter() - start,
         "episodes": episodes,
     }

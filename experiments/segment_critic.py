@@ -224,7 +224,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from baselines.policies import GuidedPolicy
     from experiments.agent_limits import evaluate_on_tier
     from experiments.clone_agent import model_env
-    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.provenance import study_provenance
     from experiments.segment_critic import branch_unit  # by reference, also from __main__
     from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
@@ -285,12 +285,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
                 policy = GuidedPolicy(agent, max_evaluations=g["lookahead"], **options)
                 table[f"{label} + {_guided_label(g)}"] = evaluate_on_tier(policy, held)
     summary = {
-        "command": command,
-        "config": display_path(cfg["path"]),
-        "config_sha256": file_sha256(cfg["path"]),
-        "settings": {k: cfg[k] for k in CONFIG_KEYS},
-        "machine": machine_info(),
-        "finished": utc_now(),
+        **study_provenance(command, cfg, CONFIG_KEYS),
         "backend": report.backend,
         "resumed": report.resumed,
         "unit_wall_time": report.unit_wall_time,

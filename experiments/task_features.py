@@ -233,7 +233,7 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
     from baselines.policies import make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
     from experiments.clone_agent import demonstration_units
-    from experiments.provenance import file_sha256, machine_info, utc_now
+    from experiments.provenance import file_sha256, study_provenance
     from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from experiments.task_features import task_parameter_unit, variant_unit  # by reference
     from wag_gym.envs.task_family import dexterous_split
@@ -267,14 +267,9 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
     split_tasks = {s: list(dexterous_split(s))[: clone["eval_tasks"]] for s in SPLITS}
     reference = {s: evaluate_on_tier(fixed, split_tasks[s]) for s in SPLITS}
     summary = {
-        "command": command,
-        "config": display_path(cfg["path"]),
-        "config_sha256": file_sha256(cfg["path"]),
+        **study_provenance(command, cfg, CONFIG_KEYS),
         "clone_config": display_path(clone["path"]),
         "clone_config_sha256": file_sha256(clone["path"]),
-        "settings": {k: cfg[k] for k in CONFIG_KEYS},
-        "machine": machine_info(),
-        "finished": utc_now(),
         "backend": report.backend,
         "demonstrations_resumed": demo_report.resumed,
         "unit_wall_time": own.unit_wall_time + report.unit_wall_time,
