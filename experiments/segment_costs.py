@@ -56,6 +56,8 @@ def segment_costs(policy, env_id: str, feedback: str, execution_settings: dict,
         steps = int(round(window / dt))
         rows = []
         for seg in native.segments:
+            if seg.execution is None:  # a segment the model refused: nothing was executed
+                continue
             per_step = np.sum(seg.execution.tau**2, axis=1) * dt
             rows.append({"executed": float(per_step.sum()), "first": float(per_step[:steps].sum()),
                          "planned": float(seg.plan.cost)})  # fmt: skip
