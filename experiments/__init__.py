@@ -65,3 +65,13 @@ def experiment_parser(module: str, doc: str, config: str | Path, out: str):
     parser.add_argument("--quick", action="store_true", help="the config's tiny 'quick' overlay")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
+
+
+def study_command(module: str, args, cfg: dict, default_config: str | Path) -> str:
+    """The command line a study's results record: ``python -m experiments.<module>``, with
+    ``--quick`` and with ``--config`` when it is not the study's default (``args`` from
+    :func:`experiment_parser`, ``cfg`` the config as loaded)."""
+    command = f"python -m experiments.{module}" + (" --quick" if args.quick else "")
+    if args.config != str(default_config):
+        command += f" --config {cfg['path']}"
+    return command

@@ -440,7 +440,7 @@ def run(cfg: dict, out: str | Path, command: str, progress: bool = True) -> dict
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
 
@@ -452,9 +452,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = load_config(args.config, CONFIG_KEYS, args.quick)
         _check_config(cfg)
         out = writable_dir(args.out)
-        command = "python -m experiments.link_friction" + (" --quick" if args.quick else "")
-        if args.config != str(LINK_FRICTION_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("link_friction", args, cfg, LINK_FRICTION_CONFIG)
         s = run(cfg, out, command, progress=not args.no_progress)
     except (ValueError, OSError) as exc:
         return report(exc)

@@ -705,7 +705,7 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
@@ -718,9 +718,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
         out = writable_dir(args.out)
-        command = "python -m experiments.mismatch_limits" + (" --quick" if args.quick else "")
-        if args.config != str(DEFAULT_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("mismatch_limits", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, out, command, backend_from_args(args), args.resume, not args.no_progress)
     except (ValueError, OSError) as exc:
         return report(exc)

@@ -884,7 +884,7 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
@@ -899,9 +899,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = load_config(args.config, CONFIG_KEYS, args.quick)
         _check_config(cfg)
         out = writable_dir(args.out)
-        command = "python -m experiments.reachable_set" + (" --quick" if args.quick else "")
-        if args.config != str(REACHABLE_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("reachable_set", args, cfg, REACHABLE_CONFIG)
         part = None
         if args.seeds is not None:
             a, sep, b = args.seeds.partition(":")

@@ -123,7 +123,7 @@ def _table(s: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import UsageError, load_config
 
@@ -136,9 +136,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"feedbacks must be open, closed or fallback, got {cfg['feedbacks']!r}"
             )
         out = writable_dir(args.out)
-        command = "python -m experiments.segment_costs" + (" --quick" if args.quick else "")
-        if args.config != str(DEFAULT_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("segment_costs", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, out, command)
     except (ValueError, OSError) as exc:
         return report(exc)

@@ -359,7 +359,7 @@ def _table(s: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
@@ -371,9 +371,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
         out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
-        command = "python -m experiments.segment_critic" + (" --quick" if args.quick else "")
-        if args.config != str(DEFAULT_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("segment_critic", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
                 not args.no_progress)  # fmt: skip
     except (ValueError, OSError) as exc:

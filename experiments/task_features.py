@@ -323,7 +323,7 @@ def _table(s: dict, tasks: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
-    from experiments import experiment_parser
+    from experiments import experiment_parser, study_command
     from experiments.clone_agent import CONFIG_KEYS as CLONE_KEYS
     from experiments.clone_agent import OPTIONAL_KEYS as CLONE_OPTIONAL
     from experiments.clone_agent import _check_config as check_clone
@@ -339,9 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         clone = check_clone(load_config(cfg["clone_config"], (*CLONE_KEYS, *CLONE_OPTIONAL),
                                         args.quick))  # fmt: skip
         out = writable_dir(args.out)
-        command = "python -m experiments.task_features" + (" --quick" if args.quick else "")
-        if args.config != str(DEFAULT_CONFIG):
-            command += f" --config {cfg['path']}"
+        command = study_command("task_features", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, clone, out, command, backend_from_args(args), args.resume,
                 not args.no_progress)  # fmt: skip
     except (ValueError, OSError) as exc:
