@@ -44,6 +44,7 @@ import gymnasium as gym
 import numpy as np
 
 from experiments import CONFIG_DIR
+from wag_gym.envs.task_family import WIDE_RANGES
 
 __all__ = [
     "TASK_FEATURES",
@@ -60,11 +61,11 @@ CONFIG_KEYS = ("clone_config", "demonstrations", "variants", "lookahead")
 
 #: The task parameters an agent may observe: the wide family's range of each (its scale to [0, 1]).
 TASK_FEATURES = {
-    "mu": (0.1, 0.4),
-    "semi_axis_a": (0.17, 0.20),
-    "semi_axis_b": (0.13, 0.16),
-    "object_mass": (2.5, 3.5),
-    "link_radius": (0.005, 0.012),
+    "mu": WIDE_RANGES["mu"],
+    "semi_axis_a": WIDE_RANGES["a"],
+    "semi_axis_b": WIDE_RANGES["b"],
+    "object_mass": WIDE_RANGES["object_mass"],
+    "link_radius": WIDE_RANGES["link_radius"],
 }
 
 
