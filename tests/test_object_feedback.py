@@ -433,3 +433,17 @@ def test_the_feedback_configs_give_every_run_valid_settings():
             held_out["env_seeds"],
             held_out["env_seed_stride"],
         )
+
+
+def test_the_gap_closure_of_a_closure_and_its_rate_is_two_closures_bit_for_bit(grasp):
+    """``gap_closure_motion`` (the executor's one compiled call per step) gives exactly what
+    ``joint_motion_for_gap_closure`` gives for each of its two closures."""
+    from wag_gym.mechanics.instant import gap_closure_motion, joint_motion_for_gap_closure
+
+    _, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C = _records(p, q, theta)
+    closure, rate = np.array([3e-3, 1e-3, 0.0, 2e-4]), np.array([0.0, -4e-2, 0.0, 1e-2])
+    both = gap_closure_motion(codes, C, closure, rate)
+    for got, b in zip(both, (closure, rate)):
+        assert np.array_equal(got, joint_motion_for_gap_closure(codes, C, b)[0])

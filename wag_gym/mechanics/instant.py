@@ -7,7 +7,8 @@
   18), the joint motion that carries the mode's contacts with an object motion, and
   :func:`object_feedback_motion`, both errors of the PyBullet executor's object-pose feedback
   at one measured state, and :func:`joint_motion_for_gap_closure`, the joint motion that closes
-  contact gaps with the object held (the executor's contact feedback);
+  contact gaps with the object held, and :func:`gap_closure_motion`, a closure and its rate at
+  one state (the executor's contact feedback);
 * :func:`slip_direction`: the sliding direction of eq. 10, including its undefined case at rest;
 * :func:`impending_slip`: the sliding directions of a mode at the start of a segment;
 * :func:`condition_checks`: the rank and P-matrix conditions (24)-(28) at the instant;
@@ -49,6 +50,7 @@ __all__ = [
     "joint_acceleration_from_records",
     "joint_motion_for_object_motion",
     "joint_motion_for_gap_closure",
+    "gap_closure_motion",
     "object_feedback_motion",
     "null_direction",
     "null_sign",
@@ -219,11 +221,33 @@ def joint_motion_for_gap_closure(codes, C, closure):
     """
     _, JA, _, _, _ = constraint_rows(codes, C)
     links, kinds, _, _ = row_layout(codes)
+    return _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure))
+
+
+@njit(cache=True, error_model="numpy")
+def gap_closure_motion(codes, C, closure, closure_rate):
+    """:func:`joint_motion_for_gap_closure` of a closure and of its rate at one state, the
+    constraint rows built once (the executor's contact feedback, one compiled call per physics
+    step).
+
+    Returns:
+        ``(dtheta, dtheta_dot)``, zero where ``J_A`` is singular.
+    """
+    _, JA, _, _, _ = constraint_rows(codes, C)
+    links, kinds, _, _ = row_layout(codes)
+    dtheta, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure))
+    dtheta_dot, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure_rate))
+    return dtheta, dtheta_dot
+
+
+@njit(cache=True, error_model="numpy")
+def _normal_rows(links, kinds, closure):
+    """The right-hand side with ``closure[k]`` on link ``k``'s normal row, zero elsewhere."""
     rhs = np.zeros(links.shape[0])
     for i in range(links.shape[0]):
         if kinds[i] == 0:
             rhs[i] = closure[links[i]]
-    return _joint_motion_of_rows(JA, rhs)
+    return rhs
 
 
 @njit(cache=True, error_model="numpy")

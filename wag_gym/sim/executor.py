@@ -94,7 +94,7 @@ import numpy as np
 import pybullet
 
 from wag_gym.mechanics.contact import CF_VT, N_FIELDS, contact_kinematics
-from wag_gym.mechanics.instant import joint_motion_for_gap_closure, object_feedback_motion
+from wag_gym.mechanics.instant import gap_closure_motion, object_feedback_motion
 from wag_gym.mechanics.inverse import PlanResult
 from wag_gym.modes import NONE, ContactMode
 from wag_gym.sim.scene import GraspScene
@@ -456,8 +456,7 @@ def _contact_feedback(
         points = closest(bodyA=hand, bodyB=obj, distance=cap, linkIndexA=k)
         d[k] = max(min((cp[8] for cp in points), default=cap), 0.0)
         separation[k] += d[k] * dt
-    c, _ = joint_motion_for_gap_closure(codes, records, gain * separation)
-    c_rate, _ = joint_motion_for_gap_closure(codes, records, gain * d)
+    c, c_rate = gap_closure_motion(codes, records, gain * separation, gain * d)
     return (
         [offset[r] + c[r] for r in range(4)],
         [offset_rate[r] + c_rate[r] for r in range(4)],
