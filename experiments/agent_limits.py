@@ -41,7 +41,7 @@ import numpy as np
 
 from experiments import CONFIG_DIR
 
-__all__ = ["encoding_bound", "run", "main"]
+__all__ = ["encoding_bound", "encoding_plan", "replay_encoded", "run", "main"]
 
 DEFAULT_CONFIG = CONFIG_DIR / "agent_limits.yaml"
 CONFIG_KEYS = (
@@ -60,10 +60,8 @@ SPLITS = ("train", "held_out")
 def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = False):
     """The encoding's bound on one task and its plan as demonstrations.
 
-    Resets ``env`` (an encoded discrete id, model physics) with ``options``, searches the
-    actions of its encoding (:func:`baselines.search.decision_search` over its time bins, longest
-    segment first, and its null levels) and replays the plan through the
-    encoding, recording what the agent would have seen.
+    Resets ``env`` (an encoded discrete id, model physics) with ``options`` and returns
+    :func:`encoding_plan` from the task's start.
 
     Args:
         env: The encoded environment (``bins``, ``null_levels``, ``action_masks``).
@@ -74,9 +72,37 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
             the demonstrations are then those plans, recorded in the model as without it.
 
     Returns:
+        ``(row, demos)`` of :func:`encoding_plan`.
+
+    Raises:
+        RuntimeError: if the plan does not replay through the encoding to the goal.
+    """
+    obs, _ = env.reset(options=options)
+    try:
+        return encoding_plan(env, obs, max_evaluations, rehearse)
+    except RuntimeError as exc:
+        raise RuntimeError(f"{options}: {exc}") from None
+
+
+def encoding_plan(env, obs: np.ndarray, max_evaluations: int, rehearse: bool = False):
+    """The cheapest plan over the encoding's actions from ``env``'s current state, as
+    demonstrations.
+
+    Searches the actions of the encoding (:func:`baselines.search.decision_search` over its
+    time bins, longest segment first, and its null levels) on the env's planning copy, then
+    replays the plan on ``env`` through the encoding (:func:`replay_encoded`), recording what
+    the agent would have seen.
+
+    Args:
+        env: The encoded environment in model physics, reset; ``obs`` is its observation.
+        obs: The env's current observation.
+        max_evaluations: The search's budget.
+        rehearse: As :func:`encoding_bound`'s.
+
+    Returns:
         ``(row, demos)``: the search's figures (``found``, ``cost``, ``modes``,
         ``n_evaluations``, ``n_rehearsals``, ``wall_time``) and the list of ``(observation,
-        action, mask)`` of the plan's decisions (empty without a plan).
+        action, mask)`` of the plan's decisions (empty without a plan; ``env`` is then as it was).
 
     Raises:
         RuntimeError: if the plan does not replay through the encoding to the goal.
@@ -87,7 +113,6 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
     fractions = [j / (bins - 1) for j in range(bins - 1, -1, -1)]  # longest segment first
     native = env.unwrapped
-    obs, _ = env.reset(options=options)
     with Rehearsal(native) if rehearse else contextlib.nullcontext() as rehearsal:
         plan = decision_search(
             native,
@@ -104,18 +129,26 @@ def encoding_bound(env, options: dict, max_evaluations: int, rehearse: bool = Fa
         "n_rehearsals": rehearsal.n_rehearsals if rehearse else 0,
         "wall_time": plan.wall_time,
     }
-    demos: list = []
     if not plan.found:
-        return row, demos
-    for action in plan.actions:  # replay through the encoding, recording what it saw
-        mode, params = action
+        return row, []
+    actions = []
+    for mode, params in plan.actions:
         level = float(params[1]) if len(params) > 1 else 0.0
-        a = encode_discrete(mode, float(params[0]), bins, level, levels)
-        demos.append((obs.copy(), a, env.get_wrapper_attr("action_masks")().copy()))
-        obs, _, _, _, info = env.step(a)
+        actions.append(encode_discrete(mode, float(params[0]), bins, level, levels))
+    demos, info = replay_encoded(env, obs, actions)
     if not info["is_success"]:
-        raise RuntimeError(f"{options}: the bound's plan does not replay ({info['failure']})")
+        raise RuntimeError(f"the bound's plan does not replay ({info['failure']})")
     return row, demos
+
+
+def replay_encoded(env, obs: np.ndarray, actions) -> tuple[list, dict]:
+    """Step ``env`` (encoded) through ``actions`` from its observation ``obs``, recording
+    ``(observation, action, mask)`` before each; returns them and the last step's ``info``."""
+    demos, info = [], {}
+    for a in actions:
+        demos.append((obs.copy(), int(a), env.get_wrapper_attr("action_masks")().copy()))
+        obs, _, _, _, info = env.step(a)
+    return demos, info
 
 
 def _bound(env, tasks: list[int], cfg: dict, rehearse: bool = False) -> tuple[dict, list]:

@@ -59,6 +59,8 @@ from experiments import CONFIG_DIR
 __all__ = [
     "demonstration_unit",
     "demonstration_units",
+    "task_options",
+    "save_clone",
     "check_wide_seeds",
     "model_env",
     "versus_planner",
@@ -138,6 +140,23 @@ def model_env(env_id: str):
     return gym.make(env_id, physics="model")
 
 
+def task_options(spec: dict) -> dict | None:
+    """The reset options of a demonstration unit's task (``source``, ``seed`` and optionally
+    ``grasp``, as :func:`demonstration_unit` takes them); None for a wide draw with fewer
+    admissible grasps than ``grasp + 1``."""
+    from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.grasp import admissible_grasps
+
+    if spec["source"] == "tier":
+        return {"task_seed": spec["seed"]}
+    draw = seeded_wide_task(spec["seed"])
+    k = spec.get("grasp", -1)
+    grasps = admissible_grasps(draw.task) if k >= 0 else []
+    if k >= len(grasps):
+        return None
+    return {"task": draw.task, "grasp": draw.grasp if k < 0 else grasps[k]}
+
+
 def demonstration_unit(spec: dict) -> dict:
     """One task's bound and demonstrations (a sweep unit; JSON in and out).
 
@@ -154,19 +173,11 @@ def demonstration_unit(spec: dict) -> dict:
         admissible grasps than ``grasp + 1`` gives a row without a plan, 0 evaluations.
     """
     from experiments.agent_limits import encoding_bound
-    from wag_gym.envs.task_family import seeded_wide_task
-    from wag_gym.grasp import admissible_grasps
 
-    if spec["source"] == "tier":
-        options = {"task_seed": spec["seed"]}
-    else:
-        draw = seeded_wide_task(spec["seed"])
-        k = spec.get("grasp", -1)
-        grasps = admissible_grasps(draw.task) if k >= 0 else []
-        if k >= len(grasps):
-            return {"found": False, "cost": None, "modes": "", "n_evaluations": 0,
-                    "n_rehearsals": 0, "wall_time": 0.0, "demos": []}  # fmt: skip
-        options = {"task": draw.task, "grasp": draw.grasp if k < 0 else grasps[k]}
+    options = task_options(spec)
+    if options is None:
+        return {"found": False, "cost": None, "modes": "", "n_evaluations": 0,
+                "n_rehearsals": 0, "wall_time": 0.0, "demos": []}  # fmt: skip
     env = model_env(spec["env_id"])
     rehearse = spec.get("rehearse", False)
     row, demos = encoding_bound(env, options, spec["max_evaluations"], rehearse)
@@ -287,6 +298,29 @@ def _clone(cfg: dict, rows: list[dict], seed: int, epochs: int, env=None, featur
     return model, losses
 
 
+def save_clone(run_dir: Path, model, cfg: dict, seed: int, imitation: dict) -> None:
+    """Save a clone of :func:`_clone` as a run directory in :mod:`agents.train`'s layout
+    (``load_agent`` reads it): the agent's resolved config with the clone's network, 0
+    timesteps and ``imitation`` (how it was taught)."""
+    from agents.config import resolve_config
+    from wag_gym.evaluation.sb3 import save_run
+
+    resolved = resolve_config("maskable_ppo", cfg["env_id"])
+    save_run(
+        run_dir,
+        model,
+        {
+            "algo": "maskable_ppo",
+            "env_id": cfg["env_id"],
+            "seed": seed,
+            **resolved,
+            "policy_kwargs": {**resolved.get("policy_kwargs", {}), "net_arch": cfg["net_arch"]},
+            "timesteps": 0,
+            "imitation": imitation,
+        },
+    )
+
+
 def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bool = False,
         progress: bool = True, ship: bool = False) -> dict:  # fmt: skip
     """Run the three steps with a checked config and write the outputs (module docstring).
@@ -297,7 +331,6 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     import torch
 
     from agents import PRETRAINED_DIR
-    from agents.config import resolve_config
     from agents.ship import ship_run
     from baselines.policies import GuidedPolicy, make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
@@ -305,7 +338,7 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
     from experiments.sweep import Backend, UnitStore, run_units_checked
     from wag_gym.envs.task_family import dexterous_split
     from wag_gym.evaluation.config import display_path
-    from wag_gym.evaluation.sb3 import SB3Policy, load_agent, save_run
+    from wag_gym.evaluation.sb3 import SB3Policy, load_agent
 
     torch.set_num_threads(1)
     start = time.perf_counter()
@@ -346,28 +379,18 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
         label = f"planner-{cfg['planner']['it_max']} seed {seed}"
         pybullet[label] = evaluate_on_tier(planner, tasks["held_out"], physics="pybullet")
     measure("shipped agent", load_agent(PRETRAINED_DIR / cfg["env_id"], name="shipped agent"))
-    resolved = resolve_config("maskable_ppo", cfg["env_id"])
     clones = {}
     for seed in cfg["bc_seeds"]:
         model, losses = _clone(cfg, rows, seed, cfg["bc_epochs"])
         name = f"clone seed {seed}"
         measure(name, SB3Policy(model, name=name, null_levels=levels))
         run_dir = runs / f"seed_{seed}"
-        run_config = {
-            "algo": "maskable_ppo",
-            "env_id": cfg["env_id"],
-            "seed": seed,
-            **resolved,
-            "policy_kwargs": {**resolved.get("policy_kwargs", {}), "net_arch": cfg["net_arch"]},
-            "timesteps": 0,
-            "imitation": {"command": command, "config": display_path(cfg["path"]),
-                          "tier_tasks": len(tier), "wide_seeds": cfg["wide_seeds"],
-                          "wide_grasps": cfg["wide_grasps"],
-                          "decisions": int(sum(len(r["demos"]) for r in rows)),
-                          "epochs": cfg["bc_epochs"], "learning_rate": cfg["bc_learning_rate"],
-                          "loss_first": losses[0], "loss_last": losses[-1]},
-        }  # fmt: skip
-        save_run(run_dir, model, run_config)
+        save_clone(run_dir, model, cfg, seed, {
+            "command": command, "config": display_path(cfg["path"]), "tier_tasks": len(tier),
+            "wide_seeds": cfg["wide_seeds"], "wide_grasps": cfg["wide_grasps"],
+            "decisions": int(sum(len(r["demos"]) for r in rows)), "epochs": cfg["bc_epochs"],
+            "learning_rate": cfg["bc_learning_rate"], "loss_first": losses[0],
+            "loss_last": losses[-1]})  # fmt: skip
         clones[seed] = {"run": display_path(run_dir), "loss_first": losses[0],
                         "loss_last": losses[-1]}  # fmt: skip
     scaling = []
