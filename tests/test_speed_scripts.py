@@ -53,6 +53,9 @@ def test_decision_speed_reports_every_policy_and_its_ratio(tmp_path):
     assert set(out["rows"]) == labels and out["tasks"] == [1]
     for row in out["rows"].values():
         assert row["ratio"] == out["planner_time"] / row["time"] and row["success"] in (0, 1)
+    rows = out["rows"]  # the segments solved: none alone, within the budget with a search
+    assert rows["shipped agent"]["segments"] == 0 and rows["planner-1 seed 0"]["segments"] >= 1
+    assert 1 <= rows["shipped agent + lookahead 2"]["segments"] <= 2
 
 
 def test_stress_script_runs_and_checks_its_target():

@@ -9,8 +9,9 @@ planner at ``it_max = 10``. Both plan on the model (the agents' lookahead search
 planner plans on it at reset), so the decision time is the same with either physics, and this
 script runs the tier's held-out tasks (the first ``--tasks``, all 28 by default) with
 ``physics="model"``, pinned to one core, nothing else timed. Per policy it prints the mean
-decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time) and the
-planner's mean over it. The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
+decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time), the
+planner's mean over it, and the segments the policy solved per task (its inverse-problem
+solves, ``n_evaluations``: where the time goes, since both search the same model). The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
 ``WholeArmGraspDexterousDiscrete-v0`` agent and every ``--agent`` run directory) the agent alone
 and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), with each
 ``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``) and
@@ -40,12 +41,18 @@ __all__ = ["TARGET_RATIO", "run", "main"]
 TARGET_RATIO = 100.0
 
 
-def _mean_decision_time(policy, tasks: list[int]) -> tuple[float, int]:
-    """Mean decision time per task [s] and successes, model physics."""
+def _mean_decision_time(policy, tasks: list[int]) -> tuple[float, int, float]:
+    """Mean decision time per task [s], successes and mean segments solved per task (the
+    policy's inverse-problem solves; 0 for a policy that solves none), model physics."""
     from wag_gym.evaluation.harness import evaluate
 
     records = evaluate(policy, "WholeArmGraspDexterous-v0", tasks, physics="model")
-    return float(np.mean([r.decision_time for r in records])), sum(r.success for r in records)
+    segments = float(np.mean([r.n_evaluations or 0 for r in records]))
+    return (
+        float(np.mean([r.decision_time for r in records])),
+        sum(r.success for r in records),
+        segments,
+    )
 
 
 def run(
@@ -70,10 +77,10 @@ def run(
     rows: dict[str, dict] = {}
 
     def measure(label: str, policy) -> None:
-        seconds, success = _mean_decision_time(policy, tasks)
-        rows[label] = {"time": seconds, "success": success}
-        print(f"{label:40s} {1e3 * seconds:9.1f} ms per task, {success}/{len(tasks)} in the model",
-              flush=True)  # fmt: skip
+        seconds, success, segments = _mean_decision_time(policy, tasks)
+        rows[label] = {"time": seconds, "success": success, "segments": segments}
+        print(f"{label:40s} {1e3 * seconds:9.1f} ms per task, {success}/{len(tasks)} in the model,"
+              f" {segments:.1f} segments solved", flush=True)  # fmt: skip
 
     measure("warm-up (fixed-4)", make_policy("fixed", n_segments=4))  # numba caches, first env
     for seed in planner_seeds:
