@@ -61,6 +61,10 @@ __all__ = [
     "demonstration_units",
     "task_options",
     "save_clone",
+    "taught_demonstrations",
+    "check_lookahead",
+    "evaluate_clones",
+    "load_clone_config",
     "check_wide_seeds",
     "model_env",
     "versus_planner",
@@ -202,6 +206,72 @@ def demonstration_units(cfg: dict) -> tuple[list, list[int]]:
                    ({**base, "source": "wide", "seed": s, **({"grasp": k} if k >= 0 else {})},))
               for s in wide for k in cfg["wide_grasps"]]  # fmt: skip
     return units, tier
+
+
+def taught_demonstrations(clone: dict, store_path: Path, backend, progress: bool = True):
+    """The clone config's demonstration rows of the tasks that have a plan, for a study that
+    teaches them again (:mod:`experiments.task_features`, :mod:`experiments.dagger`).
+
+    The units of :func:`demonstration_units` are read from the store at ``store_path`` where
+    they are stored with the same fingerprint (the clone study's own ``units.jsonl``), else
+    computed and added to it.
+
+    Returns:
+        ``(taught, report)``: the ``(unit, row)`` pairs with demonstrations, in the units'
+        order, and the demonstrations' :class:`~experiments.sweep.SweepReport`.
+    """
+    from experiments.sweep import UnitStore, run_units_checked
+
+    units, _ = demonstration_units(clone)
+    store = UnitStore(store_path).start(True)
+    rows, report = run_units_checked(units, backend, store, "demonstrations", progress)
+    return [(u, r) for u, r in zip(units, rows) if r["demos"]], report
+
+
+def check_lookahead(look) -> dict:
+    """A study's ``lookahead`` setting, ``{budget: N >= 1, top_k: K >= 1}``.
+
+    Raises:
+        UsageError: naming the bad value.
+    """
+    from wag_gym.evaluation.config import UsageError
+
+    if not (isinstance(look, dict) and set(look) == {"budget", "top_k"} and all(
+            isinstance(look[k], int) and not isinstance(look[k], bool) and look[k] >= 1
+            for k in look)):  # fmt: skip
+        raise UsageError(f"lookahead must be {{budget: N >= 1, top_k: K >= 1}}, got {look!r}")
+    return look
+
+
+def evaluate_clones(members: list, look: dict, tasks: dict, wrap=None) -> dict:
+    """Each clone and, of two or more, their ensemble alone on every split of ``tasks``, and
+    guiding the lookahead ``look`` (``{budget, top_k}``, the first plan found) on the held-out
+    split; ``wrap`` (default none) wraps each agent first (as
+    :class:`experiments.task_features.TaskAware` does). Rows of
+    :func:`experiments.agent_limits.evaluate_on_tier` per split, by label."""
+    from baselines.policies import GuidedPolicy
+    from experiments.agent_limits import evaluate_on_tier
+    from wag_gym.evaluation.sb3 import AgentEnsemble
+
+    agents = [(m.name, m) for m in members]
+    if len(members) > 1:
+        agents.append(("ensemble", AgentEnsemble(members)))
+    rows = {}
+    for label, agent in agents:
+        agent = agent if wrap is None else wrap(agent)
+        rows[label] = {s: evaluate_on_tier(agent, tasks[s]) for s in tasks}
+        guided = GuidedPolicy(agent, max_evaluations=look["budget"], top_k=look["top_k"])
+        rows[f"{label} + lookahead {look['budget']} top {look['top_k']}"] = {
+            "held_out": evaluate_on_tier(guided, tasks["held_out"])
+        }
+    return rows
+
+
+def load_clone_config(path, quick: bool = False) -> dict:
+    """The clone study's config at ``path``, loaded and checked (``quick``: its overlay)."""
+    from wag_gym.evaluation.config import load_config
+
+    return _check_config(load_config(path, (*CONFIG_KEYS, *OPTIONAL_KEYS), quick))
 
 
 def _bits(mask) -> str:
@@ -588,7 +658,6 @@ def main(argv: list[str] | None = None) -> int:
     from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
-    from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser("clone_agent", __doc__, DEFAULT_CONFIG, "results/dexterous_clone")
     parser.add_argument("--runs", default="runs/clone_agent", help="the clones' run directories")
@@ -597,7 +666,7 @@ def main(argv: list[str] | None = None) -> int:
     add_backend_arguments(parser, store="OUT/units.jsonl")
     try:
         args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, (*CONFIG_KEYS, *OPTIONAL_KEYS), args.quick))
+        cfg = load_clone_config(args.config, args.quick)
         out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
         command = study_command("clone_agent", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, out, runs, command, backend_from_args(args), args.resume,

@@ -161,37 +161,14 @@ def _digest(run_dir: Path) -> str:
 
 
 def _check_config(cfg: dict) -> dict:
+    from experiments.clone_agent import check_lookahead
     from wag_gym.evaluation.config import UsageError
 
     rounds = cfg["rounds"]
     if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 0:
         raise UsageError(f"rounds must be an integer >= 0, got {rounds!r}")
-    look = cfg["lookahead"]
-    if not (isinstance(look, dict) and set(look) == {"budget", "top_k"} and all(
-            isinstance(look[k], int) and not isinstance(look[k], bool) and look[k] >= 1
-            for k in look)):  # fmt: skip
-        raise UsageError(f"lookahead must be {{budget: N >= 1, top_k: K >= 1}}, got {look!r}")
+    check_lookahead(cfg["lookahead"])
     return cfg
-
-
-def _evaluate(members: list, look: dict, tasks: dict) -> dict:
-    """Each clone and their ensemble alone on both splits, and guiding the lookahead on the
-    held-out split (:func:`experiments.agent_limits.evaluate_on_tier` rows)."""
-    from baselines.policies import GuidedPolicy
-    from experiments.agent_limits import evaluate_on_tier
-    from wag_gym.evaluation.sb3 import AgentEnsemble
-
-    agents = [(m.name, m) for m in members]
-    if len(members) > 1:
-        agents.append(("ensemble", AgentEnsemble(members)))
-    rows = {}
-    for label, agent in agents:
-        rows[label] = {s: evaluate_on_tier(agent, tasks[s]) for s in tasks}
-        guided = GuidedPolicy(agent, max_evaluations=look["budget"], top_k=look["top_k"])
-        rows[f"{label} + lookahead {look['budget']} top {look['top_k']}"] = {
-            "held_out": evaluate_on_tier(guided, tasks["held_out"])
-        }
-    return rows
 
 
 def run(cfg: dict, clone: dict, out: Path, runs: Path, command: str, backend=None,
@@ -205,7 +182,13 @@ def run(cfg: dict, clone: dict, out: Path, runs: Path, command: str, backend=Non
 
     from baselines.policies import make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
-    from experiments.clone_agent import _clone, demonstration_units, model_env, save_clone
+    from experiments.clone_agent import (
+        _clone,
+        evaluate_clones,
+        model_env,
+        save_clone,
+        taught_demonstrations,
+    )
     from experiments.dagger import rollout_unit  # by reference (Ray)
     from experiments.provenance import file_sha256, study_provenance
     from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
@@ -216,11 +199,8 @@ def run(cfg: dict, clone: dict, out: Path, runs: Path, command: str, backend=Non
     torch.set_num_threads(1)
     start = time.perf_counter()
     backend = backend or Backend()
-    units, _ = demonstration_units(clone)
     demo_path = cfg["demonstrations"] or out / "demonstrations.jsonl"
-    demo_store = UnitStore(demo_path).start(True)
-    rows, demo_report = run_units_checked(units, backend, demo_store, "demonstrations", progress)
-    taught = [(u, r) for u, r in zip(units, rows) if r["demos"]]
+    taught, demo_report = taught_demonstrations(clone, demo_path, backend, progress)
     store = UnitStore(out / "units.jsonl").start(resume)
     levels = model_env(clone["env_id"]).get_wrapper_attr("null_levels")
     tasks = {s: list(dexterous_split(s))[: clone["eval_tasks"]] for s in SPLITS}
@@ -254,7 +234,7 @@ def run(cfg: dict, clone: dict, out: Path, runs: Path, command: str, backend=Non
             "losses": losses,
             "reproduced": len(taught) - len(deviating),
             "runs": [display_path(d) for d in dirs],
-            "rows": _evaluate(members, cfg["lookahead"], tasks),
+            "rows": evaluate_clones(members, cfg["lookahead"], tasks),
         }
         if r < cfg["rounds"]:
             sha = [_digest(d) for d in dirs]
@@ -346,9 +326,7 @@ def _table(s: dict, tasks: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
-    from experiments.clone_agent import CONFIG_KEYS as CLONE_KEYS
-    from experiments.clone_agent import OPTIONAL_KEYS as CLONE_OPTIONAL
-    from experiments.clone_agent import _check_config as check_clone
+    from experiments.clone_agent import load_clone_config
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
@@ -359,8 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        clone = check_clone(load_config(cfg["clone_config"], (*CLONE_KEYS, *CLONE_OPTIONAL),
-                                        args.quick))  # fmt: skip
+        clone = load_clone_config(cfg["clone_config"], args.quick)
         out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
         command = study_command("dagger", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, clone, out, runs, command, backend_from_args(args), args.resume,

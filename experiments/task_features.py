@@ -175,11 +175,9 @@ def variant_unit(spec: dict) -> dict:
     """
     import torch
 
-    from baselines.policies import GuidedPolicy
-    from experiments.agent_limits import evaluate_on_tier
-    from experiments.clone_agent import _clone, model_env
+    from experiments.clone_agent import _clone, evaluate_clones, model_env
     from wag_gym.envs.task_family import dexterous_split
-    from wag_gym.evaluation.sb3 import AgentEnsemble, SB3Policy
+    from wag_gym.evaluation.sb3 import SB3Policy
 
     torch.set_num_threads(1)
     cfg, names, look = spec["clone"], spec["names"], spec["lookahead"]
@@ -188,25 +186,17 @@ def variant_unit(spec: dict) -> dict:
     features = [task_features(p, names) for p in spec["parameters"]]
     levels = base.get_wrapper_attr("null_levels")
     tasks = {s: list(dexterous_split(s))[: cfg["eval_tasks"]] for s in ("train", "held_out")}
-    members, losses, rows = [], {}, {}
+    members, losses = [], {}
     for seed in cfg["bc_seeds"]:
         model, fit = _clone(cfg, spec["rows"], seed, cfg["bc_epochs"], env, features)
         members.append(SB3Policy(model, name=f"clone seed {seed}", null_levels=levels))
         losses[str(seed)] = [fit[0], fit[-1]]
-    agents = [(m.name, m) for m in members]
-    if len(members) > 1:
-        agents.append(("ensemble", AgentEnsemble(members)))
-    for label, agent in agents:
-        aware = TaskAware(agent, names)
-        rows[label] = {s: evaluate_on_tier(aware, tasks[s]) for s in tasks}
-        guided = GuidedPolicy(aware, max_evaluations=look["budget"], top_k=look["top_k"])
-        rows[f"{label} + lookahead {look['budget']} top {look['top_k']}"] = {
-            "held_out": evaluate_on_tier(guided, tasks["held_out"])
-        }
+    rows = evaluate_clones(members, look, tasks, wrap=lambda agent: TaskAware(agent, names))
     return {"rows": rows, "losses": losses}
 
 
 def _check_config(cfg: dict) -> dict:
+    from experiments.clone_agent import check_lookahead
     from wag_gym.evaluation.config import UsageError
 
     variants = cfg["variants"]
@@ -216,11 +206,7 @@ def _check_config(cfg: dict) -> dict:
             f"variants must map names to lists of task features ({', '.join(TASK_FEATURES)}), "
             f"got {variants!r}"
         )  # fmt: skip
-    look = cfg["lookahead"]
-    if not (isinstance(look, dict) and set(look) == {"budget", "top_k"} and all(
-            isinstance(look[k], int) and not isinstance(look[k], bool) and look[k] >= 1
-            for k in look)):
-        raise UsageError(f"lookahead must be {{budget: N >= 1, top_k: K >= 1}}, got {look!r}")
+    check_lookahead(cfg["lookahead"])
     return cfg
 
 
@@ -233,7 +219,7 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
     """
     from baselines.policies import make_policy
     from experiments.agent_limits import SPLITS, evaluate_on_tier
-    from experiments.clone_agent import demonstration_units
+    from experiments.clone_agent import taught_demonstrations
     from experiments.provenance import file_sha256, study_provenance
     from experiments.sweep import Backend, Unit, UnitStore, run_units_checked
     from experiments.task_features import task_parameter_unit, variant_unit  # by reference
@@ -242,11 +228,8 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
 
     start = time.perf_counter()
     backend = backend or Backend()
-    units, _ = demonstration_units(clone)
     demo_path = cfg["demonstrations"] or out / "demonstrations.jsonl"
-    demo_store = UnitStore(demo_path).start(True)
-    rows, demo_report = run_units_checked(units, backend, demo_store, "demonstrations", progress)
-    taught = [(u, r) for u, r in zip(units, rows) if r["demos"]]
+    taught, demo_report = taught_demonstrations(clone, demo_path, backend, progress)
     store = UnitStore(out / "units.jsonl").start(resume)
     tasks = sorted({u.args[0]["source"] + "|" + str(u.args[0]["seed"]) for u, _ in taught})
     parameter_units = [Unit(f"task|{k}", task_parameter_unit,
@@ -325,9 +308,7 @@ def _table(s: dict, tasks: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
-    from experiments.clone_agent import CONFIG_KEYS as CLONE_KEYS
-    from experiments.clone_agent import OPTIONAL_KEYS as CLONE_OPTIONAL
-    from experiments.clone_agent import _check_config as check_clone
+    from experiments.clone_agent import load_clone_config
     from experiments.sweep import add_backend_arguments, backend_from_args
     from wag_gym.cli import report, writable_dir
     from wag_gym.evaluation.config import load_config
@@ -337,8 +318,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        clone = check_clone(load_config(cfg["clone_config"], (*CLONE_KEYS, *CLONE_OPTIONAL),
-                                        args.quick))  # fmt: skip
+        clone = load_clone_config(cfg["clone_config"], args.quick)
         out = writable_dir(args.out)
         command = study_command("task_features", args, cfg, DEFAULT_CONFIG)
         s = run(cfg, clone, out, command, backend_from_args(args), args.resume,

@@ -11,7 +11,8 @@ script runs the tier's held-out tasks (the first ``--tasks``, all 28 by default)
 ``physics="model"``, pinned to one core, nothing else timed. Per policy it prints the mean
 decision time per task (the harness's ``policy.reset`` + ``policy.act`` wall time), the
 planner's mean over it, and the segments the policy solved per task (its inverse-problem
-solves, ``n_evaluations``: where the time goes, since both search the same model). The policies: ``planner-{it_max}`` per seed, and per agent (the shipped
+solves, ``n_evaluations``: where the time goes, since both search the same model). The
+policies: ``planner-{it_max}`` per seed, and per agent (the shipped
 ``WholeArmGraspDexterousDiscrete-v0`` agent and every ``--agent`` run directory) the agent alone
 and with each ``--lookahead`` budget (:class:`baselines.policies.GuidedPolicy`), with each
 ``--beam BUDGET:K`` (the lookahead over the agent's ``K`` most probable actions, ``top_k``) and
