@@ -18,6 +18,8 @@
   segment those searches solved, and the agents behind it (``results/segment_critic``);
 * :mod:`experiments.task_features` - clones of the same demonstrations that also observe the
   task's friction, semi-axes, mass and link radius (``results/task_features``);
+* :mod:`experiments.dagger` - dataset aggregation: the clones rolled out on their taught tasks,
+  the expert's labels on the states they reach, the clones fitted again (``results/dagger``);
 * :mod:`experiments.closed_loop` - the closed loop on PyBullet's measured state under
   model-plant mismatch: open-loop replays against re-planning (``results/closed_loop``);
 * :mod:`experiments.segment_costs` - executed against planned cost per segment, open loop
@@ -42,6 +44,9 @@ Configs live in ``experiments/configs/`` and are read by the one loader
 
 from __future__ import annotations
 
+import functools
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
@@ -75,3 +80,26 @@ def study_command(module: str, args, cfg: dict, default_config: str | Path) -> s
     if args.config != str(default_config):
         command += f" --config {cfg['path']}"
     return command
+
+
+def study_main(main: Callable[..., int]) -> Callable[..., int]:
+    """Decorate a config-driven study's ``main(argv)`` with the studies' exit statuses.
+
+    A bad argument, config value or path (``ValueError``, ``OSError``) prints one line and
+    returns 2 (:func:`wag_gym.cli.report`); a unit of the study that raised (``RuntimeError``,
+    the others stored to resume from) prints one line and returns 1; else ``main``'s status.
+    """
+
+    @functools.wraps(main)
+    def wrapper(argv: list[str] | None = None) -> int:
+        from wag_gym.cli import report
+
+        try:
+            return main(argv)
+        except (ValueError, OSError) as exc:
+            return report(exc)
+        except RuntimeError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+
+    return wrapper

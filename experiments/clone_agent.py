@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = [
     "demonstration_unit",
@@ -653,29 +653,24 @@ def _table(s: dict, tasks: dict) -> str:
     return "\n".join(lines)
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
 
     parser = experiment_parser("clone_agent", __doc__, DEFAULT_CONFIG, "results/dexterous_clone")
     parser.add_argument("--runs", default="runs/clone_agent", help="the clones' run directories")
     parser.add_argument("--ship", action="store_true",
                         help="ship ship_seed's clone to agents/pretrained/{env_id}")  # fmt: skip
     add_backend_arguments(parser, store="OUT/units.jsonl")
-    try:
-        args = parser.parse_args(argv)
-        cfg = load_clone_config(args.config, args.quick)
-        out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
-        command = study_command("clone_agent", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
-                not args.no_progress, args.ship)  # fmt: skip
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = load_clone_config(args.config, args.quick)
+    out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
+    command = study_command("clone_agent", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
+            not args.no_progress, args.ship)  # fmt: skip
     best = max(r["held_out"]["success"] for k, r in s["rows"].items() if k.startswith("clone"))
     n = s["rows"]["fixed-4"]["held_out"]["n"]
     print(f"wrote {out}/table.md: clones solve up to {best}/{n} held-out tasks "

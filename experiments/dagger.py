@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = ["rollout_unit", "reproduces", "run", "main"]
 
@@ -323,30 +323,25 @@ def _table(s: dict, tasks: dict) -> str:
     return "\n".join(lines)
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.clone_agent import load_clone_config
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser("dagger", __doc__, DEFAULT_CONFIG, "results/dagger")
     parser.add_argument("--runs", default="runs/dagger", help="the rounds' run directories")
     add_backend_arguments(parser, store="OUT/units.jsonl")
-    try:
-        args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        clone = load_clone_config(cfg["clone_config"], args.quick)
-        out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
-        command = study_command("dagger", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, clone, out, runs, command, backend_from_args(args), args.resume,
-                not args.no_progress)  # fmt: skip
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+    clone = load_clone_config(cfg["clone_config"], args.quick)
+    out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
+    command = study_command("dagger", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, clone, out, runs, command, backend_from_args(args), args.resume,
+            not args.no_progress)  # fmt: skip
     print(f"wrote {out}/table.md ({s['wall_time']:.0f} s)")
     return 0
 

@@ -44,7 +44,7 @@ import sys
 import time
 from pathlib import Path
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = [
     "VARIANT_FIELDS",
@@ -703,28 +703,23 @@ def run(
     return summary
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser(
         "mismatch_limits", __doc__, DEFAULT_CONFIG, "results/mismatch_limits"
     )
     add_backend_arguments(parser, store="OUT/units.jsonl")
-    try:
-        args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        out = writable_dir(args.out)
-        command = study_command("mismatch_limits", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, out, command, backend_from_args(args), args.resume, not args.no_progress)
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+    out = writable_dir(args.out)
+    command = study_command("mismatch_limits", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, out, command, backend_from_args(args), args.resume, not args.no_progress)
     bound = next(v for v in s["variants"] if v["name"] == s["bound"])
     print(
         f"wrote {out}/table.md: {s['bound']} admits {bound['admitted']}/{bound['episodes']} "

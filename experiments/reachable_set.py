@@ -61,7 +61,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = [
     "BestAttempt",
@@ -882,11 +882,12 @@ def run(
     return summary
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser("reachable_set", __doc__, REACHABLE_CONFIG, "results/reachable_set")
@@ -894,26 +895,20 @@ def main(argv: list[str] | None = None) -> int:
         "--seeds", default=None, metavar="A:B", help="only seeds A..B-1 of the config (a shard)"
     )
     add_backend_arguments(parser)
-    try:
-        args = parser.parse_args(argv)
-        cfg = load_config(args.config, CONFIG_KEYS, args.quick)
-        _check_config(cfg)
-        out = writable_dir(args.out)
-        command = study_command("reachable_set", args, cfg, REACHABLE_CONFIG)
-        part = None
-        if args.seeds is not None:
-            a, sep, b = args.seeds.partition(":")
-            if not (sep and a.strip().isdigit() and b.strip().isdigit()):
-                raise ValueError(f"--seeds must be A:B with integers A < B, got {args.seeds!r}")
-            part = range(int(a), int(b))
-            command += f" --seeds {args.seeds}"
-        backend = backend_from_args(args)
-        s = run(cfg, out, command, progress=not args.no_progress, part=part, backend=backend)
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:  # draws that raised; the others are on disk
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = load_config(args.config, CONFIG_KEYS, args.quick)
+    _check_config(cfg)
+    out = writable_dir(args.out)
+    command = study_command("reachable_set", args, cfg, REACHABLE_CONFIG)
+    part = None
+    if args.seeds is not None:
+        a, sep, b = args.seeds.partition(":")
+        if not (sep and a.strip().isdigit() and b.strip().isdigit()):
+            raise ValueError(f"--seeds must be A:B with integers A < B, got {args.seeds!r}")
+        part = range(int(a), int(b))
+        command += f" --seeds {args.seeds}"
+    backend = backend_from_args(args)
+    s = run(cfg, out, command, progress=not args.no_progress, part=part, backend=backend)
     fr = ", ".join(
         f"{r['key']} {r['solved']}/{s['n_draws']}" for r in s["capabilities"] if r["implemented"]
     )

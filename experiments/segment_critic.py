@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = ["branch_unit", "run", "main"]
 
@@ -357,28 +357,23 @@ def _table(s: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser("segment_critic", __doc__, DEFAULT_CONFIG, "results/segment_critic")
     parser.add_argument("--runs", default="runs/segment_critic", help="the critics' directories")
     add_backend_arguments(parser, store="OUT/units.jsonl")
-    try:
-        args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
-        command = study_command("segment_critic", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
-                not args.no_progress)  # fmt: skip
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+    out, runs = writable_dir(args.out), writable_dir(args.runs, "--runs")
+    command = study_command("segment_critic", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, out, runs, command, backend_from_args(args), args.resume,
+            not args.no_progress)  # fmt: skip
     c = next(iter(s["critics"].values()))["held_out"]
     print(f"wrote {out}/table.md: the critic's held-out accuracy "
           f"{100 * c.get('accuracy', float('nan')):.1f} % ({s['wall_time']:.0f} s)")  # fmt: skip

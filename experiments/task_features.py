@@ -43,7 +43,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 from wag_gym.envs.task_family import WIDE_RANGES
 
 __all__ = [
@@ -305,29 +305,24 @@ def _table(s: dict, tasks: dict) -> str:
     return "\n".join(lines)
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
     from experiments.clone_agent import load_clone_config
     from experiments.sweep import add_backend_arguments, backend_from_args
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import load_config
 
     parser = experiment_parser("task_features", __doc__, DEFAULT_CONFIG, "results/task_features")
     add_backend_arguments(parser, store="OUT/units.jsonl")
-    try:
-        args = parser.parse_args(argv)
-        cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
-        clone = load_clone_config(cfg["clone_config"], args.quick)
-        out = writable_dir(args.out)
-        command = study_command("task_features", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, clone, out, command, backend_from_args(args), args.resume,
-                not args.no_progress)  # fmt: skip
-    except (ValueError, OSError) as exc:
-        return report(exc)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    cfg = _check_config(load_config(args.config, CONFIG_KEYS, args.quick))
+    clone = load_clone_config(cfg["clone_config"], args.quick)
+    out = writable_dir(args.out)
+    command = study_command("task_features", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, clone, out, command, backend_from_args(args), args.resume,
+            not args.no_progress)  # fmt: skip
     print(f"wrote {out}/table.md ({s['wall_time']:.0f} s)")
     return 0
 
