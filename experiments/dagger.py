@@ -38,6 +38,7 @@ Outputs in ``--out``: ``table.md`` and ``summary.json`` (machine, commit, config
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import sys
@@ -77,17 +78,14 @@ def reproduces(agent, demos: list[dict]) -> bool:
     )
 
 
-_LABEL_ENVS: dict = {}
-
-
+@functools.lru_cache(maxsize=2)
 def _label_env(env_id: str):
-    """A second encoded model env of ``env_id`` (one per process), on which the expert plans
-    and its plans are replayed, so that the rollout's own env is never stepped by them."""
+    """A second encoded model env of ``env_id`` (one per id and process, beside
+    :func:`experiments.clone_agent.model_env`), on which the expert plans and its plans are
+    replayed, so that the rollout's own env is never stepped by them."""
     import gymnasium as gym
 
-    if env_id not in _LABEL_ENVS:
-        _LABEL_ENVS[env_id] = gym.make(env_id, physics="model")
-    return _LABEL_ENVS[env_id]
+    return gym.make(env_id, physics="model")
 
 
 def rollout_unit(spec: dict) -> dict:
