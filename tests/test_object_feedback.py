@@ -206,6 +206,76 @@ def test_the_contact_feedback_integrates_only_the_separation_of_the_modes_links(
         assert np.allclose(np.subtract(rate, given), want_rate, rtol=1e-12, atol=1e-15)
 
 
+def test_the_squeeze_relief_integrates_the_touching_links_force_excess(grasp):
+    """With ``force_gain`` g_f: link 1 touching with 2 N over the plan (two contact points),
+    link 3 separated (no contact point: no excess, its gap is the contact feedback's) and a free
+    link 0 with a stale F: after n steps F = (0, 2 n dt, 0, 0) and the offsets add
+    ``dtheta_c(g_c S - g_f F)`` and ``dtheta_c(g_c d - g_f (0, 2, 0, 0))``."""
+    from wag_gym.mechanics.instant import joint_motion_for_gap_closure
+    from wag_gym.sim.executor import _contact_feedback
+
+    task, p, q, theta = grasp
+    codes = ContactMode("-R-R").codes
+    C = _records(p, q, theta)
+    distances = {1: -1e-5, 3: 1e-3}
+
+    def closest(bodyA, bodyB, distance, linkIndexA):
+        d = distances.get(linkIndexA)
+        return [] if d is None or d > distance else [(0,) * 8 + (d,)]
+
+    def contacts(bodyA, bodyB):  # PyBullet's contact points: [3] the link, [9] the normal force
+        return [(0, 0, 0, 1) + (0,) * 5 + (f,) for f in (7.0, 5.0)]
+
+    f_plan = [0.0, 10.0, 0.0, 4.0]
+    g_c, g_f, dt, n = 20.0, 3e-3, task.dt, 5
+    settings = ExecutionSettings(object_gain=4.0, contact_gain=g_c, force_gain=g_f)
+    separation, squeeze = np.zeros(4), np.array([3.0, 0.0, 0.0, 0.0])
+    given = [0.1, 0.2, 0.3, 0.4]
+    for _ in range(n):
+        offset, rate = _contact_feedback(
+            closest, 0, 1, codes, settings, dt, separation, C, given, given,
+            contacts, squeeze, f_plan,
+        )  # fmt: skip
+    assert np.allclose(squeeze, [0.0, 2.0 * n * dt, 0.0, 0.0], rtol=1e-12, atol=0)
+    assert np.allclose(separation, [0.0, 0.0, 0.0, n * dt * 1e-3], rtol=1e-12, atol=0)
+    closure = g_c * separation - g_f * squeeze
+    closure_rate = g_c * np.array([0.0, 0.0, 0.0, 1e-3]) - g_f * np.array([0.0, 2.0, 0.0, 0.0])
+    want = joint_motion_for_gap_closure(codes, C, closure)[0]
+    want_rate = joint_motion_for_gap_closure(codes, C, closure_rate)[0]
+    assert np.allclose(np.subtract(offset, given), want, rtol=1e-12, atol=1e-15)
+    assert np.allclose(np.subtract(rate, given), want_rate, rtol=1e-12, atol=1e-15)
+
+
+def test_the_squeeze_relief_brings_the_open_loops_forces_and_cost_to_the_plan():
+    """Fixed-4 on the paper's task in PyBullet, open loop: the last segment's links press harder
+    than the plan's normal forces and the executed cost exceeds the planned one; the relief
+    (g_f = 3e-3) brings both closer to the plan (a relief of the wrong sign would press harder)."""
+    from baselines.policies import make_policy
+
+    settings = {"object_gain": 4.0, "object_integral_gain": 20.0, "contact_gain": 50.0}
+    excess, overrun = [], []
+    for force_gain in (0.0, 3e-3):
+        env = WholeArmGraspEnv(execution_settings={**settings, "force_gain": force_gain})
+        obs, _ = env.reset(seed=0)
+        scene = env._physics.scene_at(None, None)
+        policy = make_policy("fixed", n_segments=4)
+        policy.reset(env)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy.act(obs, env))
+            done = terminated or truncated
+        assert info["is_success"]
+        f_n = np.zeros(4)
+        for cp in scene.client.getContactPoints(bodyA=scene.hand_id, bodyB=scene.object_id):
+            f_n[cp[3]] += cp[9]
+        last = env.segments[-1].plan
+        excess.append(np.sum(f_n) - np.sum(last.f_n[-1]))
+        overrun.append(env.episode_cost / sum(seg.plan.cost for seg in env.segments) - 1.0)
+        env.close()
+    assert excess[0] > 0.2 and overrun[0] > 0.04  # N over the plan; cost 4 % over it
+    assert abs(excess[1]) < 0.5 * excess[0] and 0 < overrun[1] < 0.75 * overrun[0]
+
+
 def test_the_contact_feedback_keeps_a_thinner_links_contact():
     """Tier task 7 (train split) under a plant whose links are 2 mm thinner than the model's:
     planner-1's plan loses link 0's contact in PyBullet with the object feedback alone, and
@@ -313,6 +383,11 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
         ),
         ({"contact_gain": -1.0}, r"contact_gain must be a finite number >= 0, got -1.0"),
         ({"contact_search": 0.0}, r"contact_search must be a finite number > 0, got 0.0"),
+        (
+            {"object_gain": 4.0, "force_gain": 1e-3},
+            r"force_gain=0.001 needs contact_gain > 0 .*, got contact_gain=0.0",
+        ),
+        ({"force_gain": -1e-3}, r"force_gain must be a finite number >= 0, got -0.001"),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),
         ({"contact_every": 2.5}, r"contact_every must be an integer >= 1, got 2.5"),

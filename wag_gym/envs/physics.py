@@ -202,6 +202,7 @@ class PyBulletPhysics(_SceneOwner):
         self.hold_time = float(hold_time)
         self._noise = None
         self._separation = np.zeros(4)  # the contact feedback's S, carried across segments
+        self._squeeze = np.zeros(4)  # the squeeze relief's F, carried as S
 
     def reset(
         self,
@@ -224,6 +225,7 @@ class PyBulletPhysics(_SceneOwner):
             )
         scene.reset(task.q_start, theta)
         self._separation = np.zeros(4)
+        self._squeeze = np.zeros(4)
         # hold the grasp: the model's static torques of the initial state (the plan's first
         # instant)
         hold = solve_segment(
@@ -236,7 +238,9 @@ class PyBulletPhysics(_SceneOwner):
 
         if self._scene is None:
             raise RuntimeError("PyBulletPhysics.run() before reset()")
-        ex = execute_plan(self._scene, plan, self.settings, self._noise, self._separation)
+        ex = execute_plan(
+            self._scene, plan, self.settings, self._noise, self._separation, self._squeeze
+        )
         failure, code = "", FailureCode.NONE
         touching = ex.touching[-1] if len(ex.touching) else np.zeros(4, dtype=bool)
         contacts = tuple(int(k) for k in np.flatnonzero(touching))

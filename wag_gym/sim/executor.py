@@ -76,6 +76,21 @@ geometry does not change at a switch) while the link stays in the mode, and rest
 when the link leaves it or the episode starts. With ``g_c = 0`` (default) the execution is the
 one above, bit for bit.
 
+**Squeeze relief** (``force_gain`` ``g_f > 0`` [m/(N s)], with ``g_c > 0``; beyond the paper).
+Bullet is not the rigid model even without a mismatch: in the open loop (each segment planned
+from the model's own end state) the object creeps from the plan, the joint PD holds the links
+on the model's angles against it, and the links press harder than the plan's normal forces (2-3 %
+more by the fourth segment on the paper's task): the torque cost grows segment by segment
+(``results/segment_costs``). The relief integrates, for each touching link of the mode, its
+measured normal force's excess over the plan's, ``F_k = sum (f_k - f_plan,k) dt`` (Bullet's
+contact points), and opens it through the same normal rows:
+
+    theta_plan += dtheta_c(g_c S - g_f F),   theta_dot_plan += dtheta_c(g_c d - g_f (f - f_plan)).
+
+``F`` is carried and restarted as ``S``. With ``g_f = 0`` (default) the execution is the one
+above, bit for bit. It buys the open loop's agreement with the plan at the price of the squeeze
+that a drawn plant may need (``results/segment_costs_force``, ``results/force_gain_mismatch``).
+
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
 steps the object pose error to the plan and the contact state of each link against the plan's
@@ -126,12 +141,15 @@ class ExecutionSettings:
             (default) is none. Needs ``object_gain > 0``.
         contact_search: Distance [m] within which a link's separation from the object is
             measured; a link farther away counts as this far.
+        force_gain: Gain ``g_f`` [m/(N s)] of the contact feedback's squeeze relief (module
+            docstring); 0 (default) is none. Needs ``contact_gain > 0``.
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
             a step count that is not an integer >= 1, or an integral gain without
             ``object_gain``, ``object_integral_last_only`` that is not a bool or is set
-            without an integral gain, or a contact gain without ``object_gain``.
+            without an integral gain, a contact gain without ``object_gain`` or a force gain
+            without a contact gain.
     """
 
     kp: float = 150.0
@@ -146,9 +164,11 @@ class ExecutionSettings:
     object_integral_last_only: bool = False
     contact_gain: float = 0.0
     contact_search: float = 0.005
+    force_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("kp", "kd", "object_gain", "object_integral_gain", "contact_gain"):
+        gains = ("kp", "kd", "object_gain", "object_integral_gain", "contact_gain", "force_gain")
+        for name in gains:
             _check_number(name, getattr(self, name), positive=False)
         for name in ("slip_threshold", "position_tolerance", "angle_tolerance", "contact_search"):
             _check_number(name, getattr(self, name), positive=True)
@@ -166,6 +186,12 @@ class ExecutionSettings:
             raise ValueError(
                 f"ExecutionSettings.contact_gain={self.contact_gain!r} needs object_gain > 0 (the "
                 f"contact feedback uses its contact rows), got object_gain={self.object_gain!r}"
+            )
+        if self.force_gain > 0 and self.contact_gain == 0:
+            raise ValueError(
+                f"ExecutionSettings.force_gain={self.force_gain!r} needs contact_gain > 0 (the "
+                f"squeeze relief is part of the contact feedback), got "
+                f"contact_gain={self.contact_gain!r}"
             )
         if not isinstance(self.object_integral_last_only, (bool, np.bool_)):
             raise ValueError(
@@ -280,6 +306,7 @@ def execute_plan(
     settings: ExecutionSettings | None = None,
     noise: TorqueNoise | None = None,
     separation: np.ndarray | None = None,
+    squeeze: np.ndarray | None = None,
 ) -> ExecutionResult:
     """Run ``plan`` (one or more segments, already computed by the model) in ``scene``.
 
@@ -294,6 +321,8 @@ def execute_plan(
         noise: The actuators' torque noise (None: the applied torque is the commanded one).
         separation: The contact feedback's ``S`` per link [m s], carried from segment to
             segment and advanced in place (None: from zero).
+        squeeze: The squeeze relief's ``F`` per link [N s], carried and advanced as
+            ``separation`` (None: from zero).
 
     Returns:
         The :class:`ExecutionResult`; it stops at the first failure.
@@ -330,6 +359,9 @@ def execute_plan(
     integrate_from = _integral_start(plan, s, scene.task.t_goal)
     if separation is None:
         separation = np.zeros(4)
+    if squeeze is None:
+        squeeze = np.zeros(4)
+    f_plan = plan.f_n[idx].tolist()  # the plan's normal forces, for the squeeze relief
     closest = bc.getClosestPoints
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
     records = np.zeros((4, N_FIELDS))
@@ -396,7 +428,7 @@ def execute_plan(
             if s.contact_gain > 0:
                 offset, offset_rate = _contact_feedback(
                     closest, hand, obj, codes_of[plan.modes[i]], s, dt, separation, records,
-                    offset, offset_rate,
+                    offset, offset_rate, get_contacts, squeeze, f_plan[j],
                 )  # fmt: skip
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [
@@ -441,12 +473,16 @@ def execute_plan(
 
 
 def _contact_feedback(
-    closest, hand, obj, codes, settings, dt, separation, records, offset, offset_rate
-):
+    closest, hand, obj, codes, settings, dt, separation, records, offset, offset_rate,
+    contacts=None, squeeze=None, f_plan=None,
+):  # fmt: skip
     """The contact feedback's terms (module docstring) added to the reference offsets: each mode
     link's measured separation ``d_k`` integrated into ``separation`` (in place; zeroed for the
     links outside the mode) and closed through the normal rows of ``records`` (the contact
-    records :func:`_object_feedback` filled at this measured state)."""
+    records :func:`_object_feedback` filled at this measured state). With ``force_gain > 0``
+    also each touching mode link's normal-force excess over the plan's ``f_plan`` (Bullet's
+    contact points from ``contacts``), integrated into ``squeeze`` (in place, zeroed as
+    ``separation``) and relieved through the same rows."""
     gain, cap = settings.contact_gain, settings.contact_search
     d = np.zeros(4)
     for k in range(4):
@@ -456,7 +492,22 @@ def _contact_feedback(
         points = closest(bodyA=hand, bodyB=obj, distance=cap, linkIndexA=k)
         d[k] = max(min((cp[8] for cp in points), default=cap), 0.0)
         separation[k] += d[k] * dt
-    c, c_rate = gap_closure_motion(codes, records, gain * separation, gain * d)
+    closure, rate = gain * separation, gain * d
+    if settings.force_gain > 0:
+        f_n = np.zeros(4)
+        for cp in contacts(bodyA=hand, bodyB=obj):
+            f_n[cp[3]] += cp[9]  # the link's normal force, summed over its contact points
+        excess = np.zeros(4)
+        for k in range(4):
+            if codes[k] == NONE:
+                squeeze[k] = 0.0
+                continue
+            if f_n[k] > 0:  # a touching link; a separated one is the gap term's
+                excess[k] = f_n[k] - f_plan[k]
+            squeeze[k] += excess[k] * dt
+        closure = closure - settings.force_gain * squeeze
+        rate = rate - settings.force_gain * excess
+    c, c_rate = gap_closure_motion(codes, records, closure, rate)
     return (
         [offset[r] + c[r] for r in range(4)],
         [offset_rate[r] + c_rate[r] for r in range(4)],
