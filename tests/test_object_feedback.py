@@ -522,3 +522,34 @@ def test_the_gap_closure_of_a_closure_and_its_rate_is_two_closures_bit_for_bit(g
     both = gap_closure_motion(codes, C, closure, rate)
     for got, b in zip(both, (closure, rate)):
         assert np.array_equal(got, joint_motion_for_gap_closure(codes, C, b)[0])
+
+
+def test_the_squeeze_relief_configs_add_only_the_force_gain():
+    """The squeeze relief's two configs run the contact-feedback executor of the configs they
+    are compared with, the force gain added: segment_costs_force.yaml is segment_costs.yaml with
+    g_f = 3e-3, and force_gain_mismatch.yaml's g_f = 0 policies are contact_gain_mismatch.yaml's
+    g_c = 50 ones."""
+    import yaml
+
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import load_benchmark_config
+
+    base = yaml.safe_load((CONFIG_DIR / "segment_costs.yaml").read_text())
+    force = yaml.safe_load((CONFIG_DIR / "segment_costs_force.yaml").read_text())
+    assert force.pop("execution_settings") == {**base.pop("execution_settings"), "force_gain": 3e-3}
+    assert force == base
+
+    def settings_of(path, suffix):
+        policies = load_benchmark_config(CONFIG_DIR / path)["policies"]
+        return {
+            p["name"].removesuffix(suffix): ExecutionSettings.of(
+                p["env_kwargs"]["execution_settings"]
+            )
+            for p in policies
+            if p["name"].endswith(suffix)
+        }
+
+    without = settings_of("force_gain_mismatch.yaml", " gf=0.0")
+    assert without and without == settings_of("contact_gain_mismatch.yaml", " gc=50")
+    relieved = settings_of("force_gain_mismatch.yaml", " gf=0.003")
+    assert {n: s.force_gain for n, s in relieved.items()} == dict.fromkeys(without, 3e-3)
