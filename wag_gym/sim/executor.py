@@ -79,8 +79,8 @@ one above, bit for bit.
 **Squeeze relief** (``force_gain`` ``g_f > 0`` [m/(N s)], with ``g_c > 0``; beyond the paper).
 Bullet is not the rigid model even without a mismatch: in the open loop (each segment planned
 from the model's own end state) the object creeps from the plan, the joint PD holds the links
-on the model's angles against it, and the links press harder than the plan's normal forces (2-3 %
-more by the fourth segment on the paper's task): the torque cost grows segment by segment
+on the model's angles against it, and the links press harder than the plan's normal forces
+(``tests/test_object_feedback.py``): the torque cost grows segment by segment
 (``results/segment_costs``). The relief integrates, for each touching link of the mode, its
 measured normal force's excess over the plan's, ``F_k = sum (f_k - f_plan,k) dt`` (Bullet's
 contact points), and opens it through the same normal rows:
