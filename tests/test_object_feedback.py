@@ -15,7 +15,7 @@ from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
 from wag_gym.mechanics.contact import CF_GAP, N_FIELDS, contact_kinematics
 from wag_gym.mechanics.instant import joint_motion_for_object_motion
 from wag_gym.modes import ContactMode
-from wag_gym.sim.executor import ExecutionSettings, execute_plan
+from wag_gym.sim.executor import ContactFeedbackState, ExecutionSettings, execute_plan
 from wag_gym.task import TaskParams
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -192,11 +192,12 @@ def test_the_contact_feedback_integrates_only_the_separation_of_the_modes_links(
     g_c, dt, n = 20.0, task.dt, 5
     for search in (5e-3, 1e-3):  # the second puts link 1 beyond the search distance
         settings = ExecutionSettings(object_gain=4.0, contact_gain=g_c, contact_search=search)
-        separation = np.array([7.0, 0.0, 0.0, 0.0])
+        state = ContactFeedbackState(separation=np.array([7.0, 0.0, 0.0, 0.0]))
+        separation = state.separation
         given = [0.1, 0.2, 0.3, 0.4]
         for _ in range(n):
             offset, rate = _contact_feedback(
-                closest, 0, 1, codes, settings, dt, separation, C, given, given
+                closest, 0, 1, codes, settings, dt, state, C, given, given
             )
         d = min(distances[1], search)
         assert np.allclose(separation, [0.0, n * dt * d, 0.0, 0.0], rtol=1e-12, atol=0)
@@ -229,13 +230,13 @@ def test_the_squeeze_relief_integrates_the_touching_links_force_excess(grasp):
     f_plan = [0.0, 10.0, 0.0, 4.0]
     g_c, g_f, dt, n = 20.0, 3e-3, task.dt, 5
     settings = ExecutionSettings(object_gain=4.0, contact_gain=g_c, force_gain=g_f)
-    separation, squeeze = np.zeros(4), np.array([3.0, 0.0, 0.0, 0.0])
+    state = ContactFeedbackState(squeeze=np.array([3.0, 0.0, 0.0, 0.0]))
+    separation, squeeze = state.separation, state.squeeze
     given = [0.1, 0.2, 0.3, 0.4]
     for _ in range(n):
         offset, rate = _contact_feedback(
-            closest, 0, 1, codes, settings, dt, separation, C, given, given,
-            contacts, squeeze, f_plan,
-        )  # fmt: skip
+            closest, 0, 1, codes, settings, dt, state, C, given, given, contacts, f_plan
+        )
     assert np.allclose(squeeze, [0.0, 2.0 * n * dt, 0.0, 0.0], rtol=1e-12, atol=0)
     assert np.allclose(separation, [0.0, 0.0, 0.0, n * dt * 1e-3], rtol=1e-12, atol=0)
     closure = g_c * separation - g_f * squeeze
@@ -244,6 +245,14 @@ def test_the_squeeze_relief_integrates_the_touching_links_force_excess(grasp):
     want_rate = joint_motion_for_gap_closure(codes, C, closure_rate)[0]
     assert np.allclose(np.subtract(offset, given), want, rtol=1e-12, atol=1e-15)
     assert np.allclose(np.subtract(rate, given), want_rate, rtol=1e-12, atol=1e-15)
+    # released, the relief adds nothing and F stays as it is: the contact feedback alone
+    state.released, before = True, squeeze.copy()
+    offset, rate = _contact_feedback(
+        closest, 0, 1, codes, settings, dt, state, C, given, given, contacts, f_plan
+    )
+    want = joint_motion_for_gap_closure(codes, C, g_c * separation)[0]
+    assert np.array_equal(squeeze, before)
+    assert np.allclose(np.subtract(offset, given), want, rtol=1e-12, atol=1e-15)
 
 
 def test_the_squeeze_relief_brings_the_open_loops_forces_and_cost_to_the_plan():
@@ -274,6 +283,37 @@ def test_the_squeeze_relief_brings_the_open_loops_forces_and_cost_to_the_plan():
         env.close()
     assert excess[0] > 0.2 and overrun[0] > 0.04  # N over the plan; cost 4 % over it
     assert abs(excess[1]) < 0.5 * excess[0] and 0 < overrun[1] < 0.75 * overrun[0]
+
+
+def test_the_squeeze_relief_is_released_only_beyond_its_limits():
+    """Fixed-4 on the paper's task, open loop: the object stays within 1 mm / 0.5 deg of the plan,
+    so with those limits the relief is never released and the episode executes bit for bit as
+    without limits; with a 1 um limit it is released in the first segment and F stays zero."""
+    from baselines.policies import make_policy
+
+    relief = {"object_gain": 4.0, "object_integral_gain": 20.0, "contact_gain": 50.0}
+    relief["force_gain"] = 3e-3
+    runs = {}
+    for name, limits in (
+        ("none", {}),
+        ("wide", {"relief_position_limit": 1e-3, "relief_angle_limit": np.radians(0.5)}),
+        ("tight", {"relief_position_limit": 1e-6}),
+    ):
+        env = WholeArmGraspEnv(execution_settings={**relief, **limits})
+        obs, _ = env.reset(seed=0)
+        policy = make_policy("fixed", n_segments=4)
+        policy.reset(env)
+        done, released = False, []
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy.act(obs, env))
+            released.append(env._physics._feedback_state.released)
+            done = terminated or truncated
+        runs[name] = (np.concatenate([seg.execution.tau for seg in env.segments]), released)
+        squeeze = env._physics._feedback_state.squeeze.copy()
+        env.close()
+    assert runs["wide"][1] == [False] * 4 and np.array_equal(runs["wide"][0], runs["none"][0])
+    assert runs["tight"][1] == [True] * 4 and np.array_equal(squeeze, np.zeros(4))
+    assert not np.array_equal(runs["tight"][0], runs["none"][0])
 
 
 def test_the_contact_feedback_keeps_a_thinner_links_contact():
@@ -388,6 +428,19 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
             r"force_gain=0.001 needs contact_gain > 0 .*, got contact_gain=0.0",
         ),
         ({"force_gain": -1e-3}, r"force_gain must be a finite number >= 0, got -0.001"),
+        (
+            {"object_gain": 4.0, "contact_gain": 50.0, "relief_angle_limit": 0.01},
+            r"relief_angle_limit=0.01 needs force_gain > 0 .*, got force_gain=0",
+        ),
+        (
+            {
+                "object_gain": 4.0,
+                "contact_gain": 50.0,
+                "force_gain": 1e-3,
+                "relief_position_limit": 0,
+            },
+            r"relief_position_limit must be a finite number > 0, got 0",
+        ),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),
         ({"contact_every": 2.5}, r"contact_every must be an integer >= 1, got 2.5"),

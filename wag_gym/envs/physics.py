@@ -201,8 +201,7 @@ class PyBulletPhysics(_SceneOwner):
         self.solver_settings = solver_settings or SolverSettings()
         self.hold_time = float(hold_time)
         self._noise = None
-        self._separation = np.zeros(4)  # the contact feedback's S, carried across segments
-        self._squeeze = np.zeros(4)  # the squeeze relief's F, carried as S
+        self._feedback_state = None  # the contact feedback's integrators, across segments
 
     def reset(
         self,
@@ -211,7 +210,7 @@ class PyBulletPhysics(_SceneOwner):
         mode: ContactMode,
         plant: PlantDraw | None = None,
     ) -> None:
-        from wag_gym.sim.executor import TorqueNoise
+        from wag_gym.sim.executor import ContactFeedbackState, TorqueNoise
 
         if plant is None:
             scene = self._scene_for(task)
@@ -224,8 +223,7 @@ class PyBulletPhysics(_SceneOwner):
                 np.random.default_rng(plant.noise_seed),
             )
         scene.reset(task.q_start, theta)
-        self._separation = np.zeros(4)
-        self._squeeze = np.zeros(4)
+        self._feedback_state = ContactFeedbackState()
         # hold the grasp: the model's static torques of the initial state (the plan's first
         # instant)
         hold = solve_segment(
@@ -238,9 +236,7 @@ class PyBulletPhysics(_SceneOwner):
 
         if self._scene is None:
             raise RuntimeError("PyBulletPhysics.run() before reset()")
-        ex = execute_plan(
-            self._scene, plan, self.settings, self._noise, self._separation, self._squeeze
-        )
+        ex = execute_plan(self._scene, plan, self.settings, self._noise, self._feedback_state)
         failure, code = "", FailureCode.NONE
         touching = ex.touching[-1] if len(ex.touching) else np.zeros(4, dtype=bool)
         contacts = tuple(int(k) for k in np.flatnonzero(touching))

@@ -90,6 +90,10 @@ contact points), and opens it through the same normal rows:
 ``F`` is carried and restarted as ``S``. With ``g_f = 0`` (default) the execution is the one
 above, bit for bit. It buys the open loop's agreement with the plan at the price of the squeeze
 that a drawn plant may need (``results/segment_costs_force``, ``results/force_gain_mismatch``).
+So the relief can be **released**: once the measured object pose is farther from the plan than
+``relief_position_limit`` or ``relief_angle_limit`` (a plant that does not follow the model), ``F``
+drops to zero and the episode goes on with the contact feedback alone. Without limits (default)
+the relief is never released.
 
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
@@ -114,7 +118,13 @@ from wag_gym.mechanics.inverse import PlanResult
 from wag_gym.modes import NONE, ContactMode
 from wag_gym.sim.scene import GraspScene
 
-__all__ = ["ExecutionSettings", "ExecutionResult", "TorqueNoise", "execute_plan"]
+__all__ = [
+    "ContactFeedbackState",
+    "ExecutionSettings",
+    "ExecutionResult",
+    "TorqueNoise",
+    "execute_plan",
+]
 
 
 @dataclass(frozen=True)
@@ -143,6 +153,9 @@ class ExecutionSettings:
             measured; a link farther away counts as this far.
         force_gain: Gain ``g_f`` [m/(N s)] of the contact feedback's squeeze relief (module
             docstring); 0 (default) is none. Needs ``contact_gain > 0``.
+        relief_position_limit: Object position error to the plan [m] beyond which the relief
+            is released for the rest of the episode (module docstring); None (default): never.
+        relief_angle_limit: The same for the object angle error [rad].
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
@@ -165,6 +178,8 @@ class ExecutionSettings:
     contact_gain: float = 0.0
     contact_search: float = 0.005
     force_gain: float = 0.0
+    relief_position_limit: float | None = None
+    relief_angle_limit: float | None = None
 
     def __post_init__(self) -> None:
         gains = ("kp", "kd", "object_gain", "object_integral_gain", "contact_gain", "force_gain")
@@ -193,6 +208,14 @@ class ExecutionSettings:
                 f"squeeze relief is part of the contact feedback), got "
                 f"contact_gain={self.contact_gain!r}"
             )
+        for name in ("relief_position_limit", "relief_angle_limit"):
+            if getattr(self, name) is not None:
+                _check_number(name, getattr(self, name), positive=True)
+                if self.force_gain == 0:
+                    raise ValueError(
+                        f"ExecutionSettings.{name}={getattr(self, name)!r} needs force_gain > 0 "
+                        f"(it limits the squeeze relief), got force_gain=0"
+                    )
         if not isinstance(self.object_integral_last_only, (bool, np.bool_)):
             raise ValueError(
                 f"ExecutionSettings.object_integral_last_only must be True or False, got "
@@ -300,13 +323,28 @@ class ExecutionResult:
         return float(self.angle_error[-1])
 
 
+@dataclass
+class ContactFeedbackState:
+    """The contact feedback's integrators, carried from segment to segment of an episode.
+
+    Attributes:
+        separation: ``S`` per link [m s] (module docstring, contact feedback).
+        squeeze: ``F`` per link [N s] (squeeze relief).
+        released: The object has left the relief's limits: no relief for the rest of the
+            episode.
+    """
+
+    separation: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    squeeze: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    released: bool = False
+
+
 def execute_plan(
     scene: GraspScene,
     plan: PlanResult,
     settings: ExecutionSettings | None = None,
     noise: TorqueNoise | None = None,
-    separation: np.ndarray | None = None,
-    squeeze: np.ndarray | None = None,
+    state: ContactFeedbackState | None = None,
 ) -> ExecutionResult:
     """Run ``plan`` (one or more segments, already computed by the model) in ``scene``.
 
@@ -319,10 +357,8 @@ def execute_plan(
         plan: The model's plan (:func:`~wag_gym.mechanics.inverse.evaluate_plan` or a segment).
         settings: Gains and tolerances.
         noise: The actuators' torque noise (None: the applied torque is the commanded one).
-        separation: The contact feedback's ``S`` per link [m s], carried from segment to
-            segment and advanced in place (None: from zero).
-        squeeze: The squeeze relief's ``F`` per link [N s], carried and advanced as
-            ``separation`` (None: from zero).
+        state: The contact feedback's integrators, carried from segment to segment and
+            advanced in place (None: from zero).
 
     Returns:
         The :class:`ExecutionResult`; it stops at the first failure.
@@ -357,11 +393,11 @@ def execute_plan(
     offset, offset_rate = [0.0] * 4, [0.0] * 4  # the object feedback's reference offsets
     integral = np.zeros(3)  # the integral action's E, from zero in every segment
     integrate_from = _integral_start(plan, s, scene.task.t_goal)
-    if separation is None:
-        separation = np.zeros(4)
-    if squeeze is None:
-        squeeze = np.zeros(4)
+    if state is None:
+        state = ContactFeedbackState()
     f_plan = plan.f_n[idx].tolist()  # the plan's normal forces, for the squeeze relief
+    q_plan = plan.q[idx].tolist()
+    limit_p, limit_a = s.relief_position_limit, s.relief_angle_limit
     closest = bc.getClosestPoints
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
     records = np.zeros((4, N_FIELDS))
@@ -425,10 +461,17 @@ def execute_plan(
                 integral,
                 records,
             )
+            if s.force_gain > 0 and not state.released:
+                qp, qm = q_plan[j], os_
+                if (
+                    limit_p is not None and math.hypot(qp[0] - qm[0][0], qp[1] - qm[1][0]) > limit_p
+                ) or (limit_a is not None and abs(qp[2] - qm[2][0]) > limit_a):
+                    state.released = True  # the contact feedback alone from here on
+                    state.squeeze[:] = 0.0
             if s.contact_gain > 0:
                 offset, offset_rate = _contact_feedback(
-                    closest, hand, obj, codes_of[plan.modes[i]], s, dt, separation, records,
-                    offset, offset_rate, get_contacts, squeeze, f_plan[j],
+                    closest, hand, obj, codes_of[plan.modes[i]], s, dt, state, records,
+                    offset, offset_rate, get_contacts, f_plan[j],
                 )  # fmt: skip
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [
@@ -473,16 +516,18 @@ def execute_plan(
 
 
 def _contact_feedback(
-    closest, hand, obj, codes, settings, dt, separation, records, offset, offset_rate,
-    contacts=None, squeeze=None, f_plan=None,
+    closest, hand, obj, codes, settings, dt, state, records, offset, offset_rate,
+    contacts=None, f_plan=None,
 ):  # fmt: skip
     """The contact feedback's terms (module docstring) added to the reference offsets: each mode
-    link's measured separation ``d_k`` integrated into ``separation`` (in place; zeroed for the
-    links outside the mode) and closed through the normal rows of ``records`` (the contact
-    records :func:`_object_feedback` filled at this measured state). With ``force_gain > 0``
-    also each touching mode link's normal-force excess over the plan's ``f_plan`` (Bullet's
-    contact points from ``contacts``), integrated into ``squeeze`` (in place, zeroed as
-    ``separation``) and relieved through the same rows."""
+    link's measured separation ``d_k`` integrated into ``state.separation`` (in place; zeroed
+    for the links outside the mode) and closed through the normal rows of ``records`` (the
+    contact records :func:`_object_feedback` filled at this measured state). With
+    ``force_gain > 0`` and the relief not released, also each touching mode link's normal-force
+    excess over the plan's ``f_plan`` (Bullet's contact points from ``contacts``), integrated
+    into ``state.squeeze`` (in place, zeroed as the separation) and relieved through the same
+    rows."""
+    separation, squeeze = state.separation, state.squeeze
     gain, cap = settings.contact_gain, settings.contact_search
     d = np.zeros(4)
     for k in range(4):
@@ -493,7 +538,7 @@ def _contact_feedback(
         d[k] = max(min((cp[8] for cp in points), default=cap), 0.0)
         separation[k] += d[k] * dt
     closure, rate = gain * separation, gain * d
-    if settings.force_gain > 0:
+    if settings.force_gain > 0 and not state.released:
         f_n = np.zeros(4)
         for cp in contacts(bodyA=hand, bodyB=obj):
             f_n[cp[3]] += cp[9]  # the link's normal force, summed over its contact points
