@@ -581,7 +581,10 @@ def test_the_squeeze_relief_configs_add_only_the_force_gain():
     """The squeeze relief's two configs run the contact-feedback executor of the configs they
     are compared with, the force gain added: segment_costs_force.yaml is segment_costs.yaml with
     g_f = 3e-3, and force_gain_mismatch.yaml's g_f = 0 policies are contact_gain_mismatch.yaml's
-    g_c = 50 ones."""
+    g_c = 50 ones, and relief_release_mismatch.yaml's are the g_f = 3e-3 ones with the release's
+    limits."""
+    import dataclasses
+
     import yaml
 
     from experiments import CONFIG_DIR
@@ -606,3 +609,29 @@ def test_the_squeeze_relief_configs_add_only_the_force_gain():
     assert without and without == settings_of("contact_gain_mismatch.yaml", " gc=50")
     relieved = settings_of("force_gain_mismatch.yaml", " gf=0.003")
     assert {n: s.force_gain for n, s in relieved.items()} == dict.fromkeys(without, 3e-3)
+    released = settings_of("relief_release_mismatch.yaml", " released")
+    limits = {"relief_position_limit": 1e-3, "relief_angle_limit": 0.00873}
+    assert released == {n: dataclasses.replace(s, **limits) for n, s in relieved.items()}
+
+
+def test_the_released_relief_closed_loop_runs_the_train_splits_executor():
+    """closed_loop_relief.yaml runs relief_release_mismatch.yaml's executor in every section,
+    and that executor is closed_loop_contact.yaml's with the released relief added."""
+    import dataclasses
+
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import load_benchmark_config
+    from experiments.closed_loop import load_closed_loop_config
+
+    study = load_benchmark_config(CONFIG_DIR / "relief_release_mismatch.yaml")
+    (train,) = {
+        ExecutionSettings.of(p["env_kwargs"]["execution_settings"]) for p in study["policies"]
+    }
+    relief = load_closed_loop_config(CONFIG_DIR / "closed_loop_relief.yaml")
+    contact = load_closed_loop_config(CONFIG_DIR / "closed_loop_contact.yaml")
+    for section in relief["sections"].values():
+        assert ExecutionSettings.of(section["env_kwargs"]["execution_settings"]) == train
+    base = ExecutionSettings.of(contact["sections"]["mismatch"]["env_kwargs"]["execution_settings"])
+    assert train == dataclasses.replace(
+        base, force_gain=3e-3, relief_position_limit=1e-3, relief_angle_limit=0.00873
+    )

@@ -161,8 +161,8 @@ class ExecutionSettings:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
             a step count that is not an integer >= 1, or an integral gain without
             ``object_gain``, ``object_integral_last_only`` that is not a bool or is set
-            without an integral gain, a contact gain without ``object_gain`` or a force gain
-            without a contact gain.
+            without an integral gain, a contact gain without ``object_gain``, a force gain
+            without a contact gain or a relief limit without a force gain.
     """
 
     kp: float = 150.0
