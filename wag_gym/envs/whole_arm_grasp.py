@@ -323,8 +323,9 @@ class WholeArmGraspEnv(gym.Env):
       each segment, the joints' references following the measured object, and
       ``"object_integral_gain"`` its integral action, ``"object_integral_last_only"`` that
       action in the last segment alone, ``"contact_gain"`` the contact feedback that closes a
-      mode link's measured separation from the object; default None, the PD tracking of the
-      planned joints alone).
+      mode link's measured separation from the object, ``"force_gain"`` its squeeze relief and
+      ``"relief_position_limit"`` / ``"relief_angle_limit"`` the relief's release; default None,
+      the PD tracking of the planned joints alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
       links orange, free links grey (the paper's fig. 11 draws them thick and thin). One frame
@@ -370,6 +371,8 @@ class WholeArmGraspEnv(gym.Env):
       ``object_integral_gain`` (its integral action; default 0: unchanged behaviour). Then
       ``object_integral_last_only`` (that action in the last segment alone; default False). Then
       ``contact_gain`` and ``contact_search`` (the contact feedback; default 0: unchanged
+      behaviour). Then ``force_gain``, ``relief_position_limit`` and ``relief_angle_limit``
+      (the contact feedback's squeeze relief and its release; default 0 and None: unchanged
       behaviour).
     """
 
