@@ -281,7 +281,7 @@ def test_the_squeeze_relief_brings_the_open_loops_forces_and_cost_to_the_plan():
         excess.append(np.sum(f_n) - np.sum(last.f_n[-1]))
         overrun.append(env.episode_cost / sum(seg.plan.cost for seg in env.segments) - 1.0)
         env.close()
-    assert excess[0] > 0.2 and overrun[0] > 0.04  # N over the plan; cost 4 % over it
+    assert excess[0] > 0.2 and overrun[0] > 0.04  # N over the plan; cost over 4 % above it
     assert abs(excess[1]) < 0.5 * excess[0] and 0 < overrun[1] < 0.75 * overrun[0]
 
 
@@ -577,7 +577,7 @@ def test_the_gap_closure_of_a_closure_and_its_rate_is_two_closures_bit_for_bit(g
         assert np.array_equal(got, joint_motion_for_gap_closure(codes, C, b)[0])
 
 
-def test_the_squeeze_relief_configs_add_only_the_force_gain():
+def test_the_squeeze_relief_configs_differ_from_their_comparisons_by_the_relief_alone():
     """The squeeze relief's two configs run the contact-feedback executor of the configs they
     are compared with, the force gain added: segment_costs_force.yaml is segment_costs.yaml with
     g_f = 3e-3, and force_gain_mismatch.yaml's g_f = 0 policies are contact_gain_mismatch.yaml's

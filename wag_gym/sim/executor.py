@@ -395,8 +395,10 @@ def execute_plan(
     integrate_from = _integral_start(plan, s, scene.task.t_goal)
     if state is None:
         state = ContactFeedbackState()
-    f_plan = plan.f_n[idx].tolist()  # the plan's normal forces, for the squeeze relief
-    q_plan = plan.q[idx].tolist()
+    relief = s.force_gain > 0
+    # the squeeze relief's plan normal forces and poses (its excess and its release)
+    f_plan = plan.f_n[idx].tolist() if relief else None
+    q_plan = plan.q[idx].tolist() if relief else None
     limit_p, limit_a = s.relief_position_limit, s.relief_angle_limit
     closest = bc.getClosestPoints
     codes_of = {m: ContactMode(m).codes for m in set(plan.modes)} if gain > 0 else {}
@@ -461,7 +463,7 @@ def execute_plan(
                 integral,
                 records,
             )
-            if s.force_gain > 0 and not state.released:
+            if relief and not state.released:
                 qp, qm = q_plan[j], os_
                 if (
                     limit_p is not None and math.hypot(qp[0] - qm[0][0], qp[1] - qm[1][0]) > limit_p
@@ -471,7 +473,7 @@ def execute_plan(
             if s.contact_gain > 0:
                 offset, offset_rate = _contact_feedback(
                     closest, hand, obj, codes_of[plan.modes[i]], s, dt, state, records,
-                    offset, offset_rate, get_contacts, f_plan[j],
+                    offset, offset_rate, get_contacts, f_plan[j] if relief else None,
                 )  # fmt: skip
         fj, rj, rdj = ff[j], ref[j], ref_d[j]
         forces = [
