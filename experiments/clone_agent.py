@@ -568,14 +568,13 @@ def versus_planner(rows: dict) -> dict:
 
 def _table(s: dict, tasks: dict) -> str:
     from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, _cell, policy_table_row
+    from experiments.provenance import provenance_line
 
-    m, t = s["machine"], s["tasks"]
+    t = s["tasks"]
     lines = [
         "# The dexterous tier's agent by imitation",
         "",
-        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
-        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
-        f"{s['wall_time']:.0f} s (demonstrations {s['demonstration_wall_time']:.0f} s, "
+        provenance_line(s) + f" (demonstrations {s['demonstration_wall_time']:.0f} s, "
         f"{s['resumed']} of them resumed; {s['unit_wall_time']:.0f} s of unit time; clones and "
         f"evaluation {s['clone_wall_time']:.0f} s). Config `{s['config']}` (SHA-256 "
         f"{s['config_sha256'][:12]}): "

@@ -279,14 +279,12 @@ def run(cfg: dict, clone: dict, out: Path, runs: Path, command: str, backend=Non
 
 def _table(s: dict, tasks: dict) -> str:
     from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, policy_table_row
+    from experiments.provenance import provenance_line
 
-    m = s["machine"]
     lines = [
         "# Dataset aggregation: the clones taught the states their own plans reach",
         "",
-        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
-        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
-        f"{s['wall_time']:.0f} s ({s['unit_wall_time']:.0f} s of unit time for the rollouts, as "
+        provenance_line(s) + f" ({s['unit_wall_time']:.0f} s of unit time for the rollouts, as "
         f"stored; {s['demonstrations_resumed']} demonstration units resumed, "
         f"{s['demonstration_unit_wall_time']:.0f} s of unit time as stored). Config "
         f"`{s['config']}` (SHA-256 {s['config_sha256'][:12]}), demonstrations of "

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["machine_info", "file_sha256", "utc_now", "study_provenance"]
+__all__ = ["machine_info", "file_sha256", "utc_now", "study_provenance", "provenance_line"]
 
 
 def machine_info() -> dict:
@@ -61,3 +61,15 @@ def study_provenance(command: str, cfg: dict, keys) -> dict:
         "machine": machine_info(),
         "finished": utc_now(),
     }
+
+
+def provenance_line(summary: dict) -> str:
+    """The opening of a study table's provenance line, from its ``summary.json``
+    (:func:`study_provenance`'s head plus ``backend`` and ``wall_time``): the command, the
+    commit, the finishing time, the machine, the units' backend and the wall time."""
+    s, m = summary, summary["machine"]
+    return (
+        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
+        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
+        f"{s['wall_time']:.0f} s"
+    )

@@ -305,13 +305,13 @@ def run(cfg: dict, out: Path, runs: Path, command: str, backend=None, resume: bo
 
 
 def _table(s: dict) -> str:
-    m, t = s["machine"], s["tasks"]
+    from experiments.provenance import provenance_line
+
+    t = s["tasks"]
     lines = [
         "# A critic of the agents' decisions, learned from the searches' branches",
         "",
-        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
-        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
-        f"{s['wall_time']:.0f} s (branches {s['branch_wall_time']:.0f} s, {s['resumed']} units "
+        provenance_line(s) + f" (branches {s['branch_wall_time']:.0f} s, {s['resumed']} units "
         f"resumed, {s['unit_wall_time']:.0f} s of unit time; critics "
         f"{s['fit_wall_time']:.0f} s; agents {s['evaluation_wall_time']:.0f} s). Config "
         f"`{s['config']}` (SHA-256 {s['config_sha256'][:12]}): "

@@ -272,14 +272,12 @@ def run(cfg: dict, clone: dict, out: Path, command: str, backend=None, resume: b
 
 def _table(s: dict, tasks: dict) -> str:
     from experiments.agent_limits import FIXED4_LABEL, POLICY_TABLE_HEAD, policy_table_row
+    from experiments.provenance import provenance_line
 
-    m = s["machine"]
     lines = [
         "# Clones that also observe the task's parameters",
         "",
-        f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
-        f"({m['processor']}, {m['cpus']} CPUs; units {s['backend']}); wall time "
-        f"{s['wall_time']:.0f} s ({s['unit_wall_time']:.0f} s of unit time for the task "
+        provenance_line(s) + f" ({s['unit_wall_time']:.0f} s of unit time for the task "
         f"parameters and the variants, as stored; {s['demonstrations_resumed']} demonstration "
         f"units resumed, {s['demonstration_unit_wall_time']:.0f} s of unit time as stored). "
         f"Config `{s['config']}` "
