@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import CONFIG_DIR
+from experiments import CONFIG_DIR, study_main
 
 __all__ = ["segment_costs", "run", "main"]
 
@@ -121,25 +121,21 @@ def _table(s: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+@study_main
 def main(argv: list[str] | None = None) -> int:
     """Command line (see the module docstring); returns the exit status."""
     from experiments import experiment_parser, study_command
-    from wag_gym.cli import report, writable_dir
+    from wag_gym.cli import writable_dir
     from wag_gym.evaluation.config import UsageError, load_config
 
     parser = experiment_parser("segment_costs", __doc__, DEFAULT_CONFIG, "results/segment_costs")
-    try:
-        args = parser.parse_args(argv)
-        cfg = load_config(args.config, CONFIG_KEYS, args.quick)
-        if not set(cfg["feedbacks"]) <= {"open", "closed", "fallback"}:
-            raise UsageError(
-                f"feedbacks must be open, closed or fallback, got {cfg['feedbacks']!r}"
-            )
-        out = writable_dir(args.out)
-        command = study_command("segment_costs", args, cfg, DEFAULT_CONFIG)
-        s = run(cfg, out, command)
-    except (ValueError, OSError) as exc:
-        return report(exc)
+    args = parser.parse_args(argv)
+    cfg = load_config(args.config, CONFIG_KEYS, args.quick)
+    if not set(cfg["feedbacks"]) <= {"open", "closed", "fallback"}:
+        raise UsageError(f"feedbacks must be open, closed or fallback, got {cfg['feedbacks']!r}")
+    out = writable_dir(args.out)
+    command = study_command("segment_costs", args, cfg, DEFAULT_CONFIG)
+    s = run(cfg, out, command)
     print(f"wrote {out}/table.md ({s['wall_time']:.0f} s)")
     return 0
 
