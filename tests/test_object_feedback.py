@@ -54,6 +54,49 @@ def test_the_joint_motion_is_the_pseudo_inverse_solution(grasp, mode):
         assert np.allclose(JA @ dtheta, GA.T @ OBJECT_MOTION, atol=1e-12)
 
 
+@pytest.mark.parametrize("rows", [2, 3, 4, 5, 6])
+def test_the_damped_joint_motion_minimises_the_damped_residual(rows):
+    """With damping lambda, dtheta is the minimiser of |J dtheta - b|^2 + lambda^2 |dtheta|^2 (its
+    gradient J^T (J dtheta - b) + lambda^2 dtheta vanishes) for up to four rows and beyond, and
+    lambda = 0 is the exact solution bit for bit."""
+    from wag_gym.mechanics.instant import _joint_motion_of_rows
+
+    rng = np.random.default_rng(rows)
+    J = 0.08 * rng.standard_normal((rows, 4))
+    b = 1e-3 * rng.standard_normal(rows)
+    lam = 0.02
+    dtheta, ok = _joint_motion_of_rows(J, b, lam)
+    assert ok
+    gradient = J.T @ (J @ dtheta - b) + lam**2 * dtheta
+    assert np.linalg.norm(gradient) < 1e-12 * max(np.linalg.norm(J.T @ b), 1e-30) + 1e-15
+    exact, _ = _joint_motion_of_rows(J, b, 0.0)
+    assert np.array_equal(exact, _joint_motion_of_rows(J, b, -0.0)[0])
+    assert np.allclose(exact, np.linalg.pinv(J) @ b, rtol=1e-9, atol=1e-12)
+    assert not np.allclose(dtheta, exact, rtol=1e-3)  # the damping acts
+
+
+def test_the_damping_bounds_the_joint_motion_near_a_singular_configuration():
+    """Rows with a singular value of 1e-6 m/rad: the exact joint motion along it is 1e6 times the
+    row error, the damped one at most |b| / (2 lambda), and along the well-conditioned
+    directions the damped solution stays within lambda^2 / sigma^2 of the exact one."""
+    from wag_gym.mechanics.instant import _joint_motion_of_rows
+
+    U, _ = np.linalg.qr(np.random.default_rng(1).standard_normal((4, 4)))
+    V, _ = np.linalg.qr(np.random.default_rng(2).standard_normal((4, 4)))
+    sigma = np.array([0.1, 0.08, 0.06, 1e-6])
+    J = U @ np.diag(sigma) @ V.T
+    lam = 0.01
+    weak = U[:, 3] * 1e-3  # a 1 mm row error along the vanishing direction
+    exact, ok = _joint_motion_of_rows(J, weak, 0.0)
+    assert ok and np.linalg.norm(exact) > 100.0
+    damped, _ = _joint_motion_of_rows(J, weak, lam)
+    assert np.linalg.norm(damped) <= 1e-3 / (2 * lam)
+    strong = U[:, 0] * 1e-3
+    exact, _ = _joint_motion_of_rows(J, strong, 0.0)
+    damped, _ = _joint_motion_of_rows(J, strong, lam)
+    assert np.linalg.norm(damped - exact) <= (lam / sigma[0]) ** 2 * np.linalg.norm(exact) * 1.01
+
+
 def test_the_joint_motion_keeps_the_contact_gaps_to_first_order(grasp):
     """Finite differences at the paper's grasp (-R-R): moving the object by eps dq alone opens
     the distal contacts' gaps by O(eps); moving the joints by eps dtheta too leaves O(eps^2)."""
@@ -143,7 +186,7 @@ def test_the_integral_action_is_the_pi_law_on_the_pose_error(grasp):
         for _ in range(n):
             offset, rate = _object_feedback(
                 p, codes, object_states, joint_states, q + OBJECT_MOTION, np.zeros(3), g, gain_i,
-                dt, integral, records,
+                dt, integral, records, 0.0,
             )  # fmt: skip
         assert np.allclose(integral, n * dt * OBJECT_MOTION * (gain_i > 0), rtol=1e-12, atol=0)
         assert np.allclose(offset, (g + gain_i * n * dt) * plain, rtol=1e-9, atol=1e-15)
@@ -440,6 +483,18 @@ def test_the_rehearsal_world_executes_with_the_envs_settings():
                 "relief_position_limit": 0,
             },
             r"relief_position_limit must be a finite number > 0, got 0",
+        ),
+        (
+            {"feedback_damping": 0.01},
+            r"feedback_damping=0.01 needs object_gain > 0 .*, got object_gain=0.0",
+        ),
+        (
+            {"object_gain": 4.0, "feedback_damping": -0.01},
+            r"feedback_damping must be a finite number >= 0, got -0.01",
+        ),
+        (
+            {"object_gain": 4.0, "feedback_damping": float("nan")},
+            r"feedback_damping must be a finite number >= 0, got nan",
         ),
         ({"kp": "150"}, r"kp must be a finite number >= 0, got '150'"),
         ({"slip_threshold": 0.0}, r"slip_threshold must be a finite number > 0, got 0.0"),

@@ -175,7 +175,7 @@ def joint_acceleration_from_records(codes, C, qdd, thetad, settings, null_target
 
 
 @njit(cache=True, error_model="numpy")
-def joint_motion_for_object_motion(codes, C, dq):
+def joint_motion_for_object_motion(codes, C, dq, damping=0.0):
     """The joint motion that keeps a mode's contact rows with an object motion (eq. 15, 18).
 
     The relative velocity of a contact row is ``v = G^T q_dot - J theta_dot`` (eq. 15; the
@@ -186,21 +186,29 @@ def joint_motion_for_object_motion(codes, C, dq):
     rank; for a redundant mode the null-space part is zero); with more rows than joints (the
     whole-arm modes) the least-squares one ``(J_A^T J_A)^-1 J_A^T G_A^T dq``.
 
+    With ``damping`` ``lambda > 0`` both are the damped least-squares solutions (Nakamura and
+    Hanafusa 1986, Wampler 1986): ``J_A J_A^T + lambda^2 I`` (``J_A^T J_A + lambda^2 I``) in
+    place of the Gram matrix. Along a singular direction of ``J_A`` with singular value
+    ``sigma`` the gain is ``sigma / (sigma^2 + lambda^2)`` instead of ``1 / sigma``: at most
+    ``1 / (2 lambda)``, so a mode near a singular configuration asks for a bounded joint
+    motion, at the price of not meeting the rows exactly there.
+
     Args:
         codes: Mode codes per link.
         C: Contact records of the state (the rows of the links in contact are read).
         dq: Object motion (x, z, angle), a displacement [m, m, rad] or a velocity.
+        damping: ``lambda`` [m] (the rows are in m/rad); 0 (default) is the exact solution.
 
     Returns:
         ``(dtheta, ok)``; ``ok`` is False (and ``dtheta`` zero) for a mode without contacts or
         a singular ``J_A J_A^T`` (``J_A^T J_A``).
     """
     GA, JA, _, _, _ = constraint_rows(codes, C)
-    return _joint_motion_of_rows(JA, rmatvec(GA, dq))
+    return _joint_motion_of_rows(JA, rmatvec(GA, dq), damping)
 
 
 @njit(cache=True, error_model="numpy")
-def joint_motion_for_gap_closure(codes, C, closure):
+def joint_motion_for_gap_closure(codes, C, closure, damping=0.0):
     """The joint motion that closes each contact's gap by ``closure[k]`` with the object held.
 
     The normal row of a contact is the rate of its gap, ``v_N = G_N^T q_dot - J_N theta_dot``
@@ -215,17 +223,18 @@ def joint_motion_for_gap_closure(codes, C, closure):
         C: Contact records of the state (the rows of the links in contact are read).
         closure: Per link, the gap to close [m] (or its rate [m/s]); links outside the mode are
             ignored.
+        damping: As :func:`joint_motion_for_object_motion`'s.
 
     Returns:
         ``(dtheta, ok)``, as :func:`joint_motion_for_object_motion`.
     """
     _, JA, _, _, _ = constraint_rows(codes, C)
     links, kinds, _, _ = row_layout(codes)
-    return _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure))
+    return _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure), damping)
 
 
 @njit(cache=True, error_model="numpy")
-def gap_closure_motion(codes, C, closure, closure_rate):
+def gap_closure_motion(codes, C, closure, closure_rate, damping=0.0):
     """:func:`joint_motion_for_gap_closure` of a closure and of its rate at one state, the
     constraint rows built once (the executor's contact feedback, one compiled call per physics
     step).
@@ -235,8 +244,8 @@ def gap_closure_motion(codes, C, closure, closure_rate):
     """
     _, JA, _, _, _ = constraint_rows(codes, C)
     links, kinds, _, _ = row_layout(codes)
-    dtheta, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure))
-    dtheta_dot, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure_rate))
+    dtheta, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure), damping)
+    dtheta_dot, _ = _joint_motion_of_rows(JA, _normal_rows(links, kinds, closure_rate), damping)
     return dtheta, dtheta_dot
 
 
@@ -251,24 +260,29 @@ def _normal_rows(links, kinds, closure):
 
 
 @njit(cache=True, error_model="numpy")
-def _joint_motion_of_rows(JA, rhs):
+def _joint_motion_of_rows(JA, rhs, damping):
     """``J_A dtheta = rhs``: the minimum-norm solution for at most four rows, least squares for
-    more; ``(zeros, False)`` without rows or for a singular system."""
+    more, damped by ``damping`` ``lambda`` (:func:`joint_motion_for_object_motion`);
+    ``(zeros, False)`` without rows or for a singular system."""
     m = JA.shape[0]
     if m == 0:
         return np.zeros(4), False
+    G = gram(JA) if m <= 4 else gram(JA.T.copy())
+    if damping > 0.0:
+        for i in range(G.shape[0]):
+            G[i, i] += damping * damping
     if m <= 4:
-        y, ok = solve_small(gram(JA), rhs)
+        y, ok = solve_small(G, rhs)
         dtheta = rmatvec(JA, y)
     else:
-        dtheta, ok = solve_small(gram(JA.T.copy()), rmatvec(JA, rhs))
+        dtheta, ok = solve_small(G, rmatvec(JA, rhs))
     if not ok:
         return np.zeros(4), False
     return dtheta, True
 
 
 @njit(cache=True, error_model="numpy")
-def object_feedback_motion(p, codes, q, qd, theta, thetad, dq, dqd, C):
+def object_feedback_motion(p, codes, q, qd, theta, thetad, dq, dqd, C, damping=0.0):
     """:func:`joint_motion_for_object_motion` of a pose error ``dq`` and a velocity error
     ``dqd`` at one measured state, its contact records filled once (the executor's object-pose
     feedback, one compiled call per physics step).
@@ -279,6 +293,7 @@ def object_feedback_motion(p, codes, q, qd, theta, thetad, dq, dqd, C):
         q, qd, theta, thetad: The measured object pose and velocity, joint angles and velocities.
         dq, dqd: The object's pose and velocity errors (plan minus measured).
         C: Contact records to fill for the links in contact, shape (4, N_FIELDS).
+        damping: As :func:`joint_motion_for_object_motion`'s.
 
     Returns:
         ``(dtheta, dtheta_dot)``, zero where ``J_A`` is singular.
@@ -286,8 +301,8 @@ def object_feedback_motion(p, codes, q, qd, theta, thetad, dq, dqd, C):
     for k in range(4):
         if codes[k] != NONE:
             contact_kinematics(p, q, qd, theta, thetad, k, C[k])
-    dtheta, _ = joint_motion_for_object_motion(codes, C, dq)
-    dtheta_dot, _ = joint_motion_for_object_motion(codes, C, dqd)
+    dtheta, _ = joint_motion_for_object_motion(codes, C, dq, damping)
+    dtheta_dot, _ = joint_motion_for_object_motion(codes, C, dqd, damping)
     return dtheta, dtheta_dot
 
 

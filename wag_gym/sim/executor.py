@@ -95,6 +95,21 @@ So the relief can be **released**: once the measured object pose is farther from
 drops to zero and the episode goes on with the contact feedback alone. Without limits (default)
 the relief is never released.
 
+**Damped least squares** (``feedback_damping`` ``lambda > 0`` [m], with ``g > 0``; beyond the
+paper). Every ``dtheta`` above solves the mode's contact rows ``J_A``. Near a configuration
+where ``J_A`` loses rank (e.g. a whole finger sliding on the object, the two links' normals
+nearly dependent through its joints) the exact solution's gain ``1 / sigma`` along the
+vanishing singular value ``sigma`` grows without bound: on one held-out mismatch episode of
+the dexterous tier ``sigma`` fell from 0.08 to 1e-4 m/rad in the last 0.4 s of a plan, the
+references jumped by 7.6 rad and the applied torques reached 770 N m, 70 times the plan's cost
+in that segment (``experiments/configs/feedback_damping_mismatch.yaml``). With ``lambda`` the
+solves are the damped least-squares ones (Nakamura and Hanafusa 1986, Wampler 1986; ``J_A
+J_A^T + lambda^2 I`` for the Gram matrix,
+:func:`~wag_gym.mechanics.instant.joint_motion_for_object_motion`): the gain is ``sigma /
+(sigma^2 + lambda^2) <= 1 / (2 lambda)``, and ``lambda`` well below the rows' usual singular
+values (0.05-0.1 m/rad) leaves them nearly exact elsewhere. With ``lambda = 0`` (default) the
+execution is the one above, bit for bit.
+
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
 steps the object pose error to the plan and the contact state of each link against the plan's
@@ -156,13 +171,17 @@ class ExecutionSettings:
         relief_position_limit: Object position error to the plan [m] beyond which the relief
             is released for the rest of the episode (module docstring); None (default): never.
         relief_angle_limit: The same for the object angle error [rad].
+        feedback_damping: Damping ``lambda`` [m] of the feedback's joint motions (damped least
+            squares, module docstring); 0 (default) solves the contact rows exactly. Needs
+            ``object_gain > 0``.
 
     Raises:
         ValueError: for a gain, threshold or tolerance that is not a finite number in range, or
             a step count that is not an integer >= 1, or an integral gain without
             ``object_gain``, ``object_integral_last_only`` that is not a bool or is set
             without an integral gain, a contact gain without ``object_gain``, a force gain
-            without a contact gain or a relief limit without a force gain.
+            without a contact gain, a relief limit without a force gain or a damping without
+            ``object_gain``.
     """
 
     kp: float = 150.0
@@ -180,9 +199,13 @@ class ExecutionSettings:
     force_gain: float = 0.0
     relief_position_limit: float | None = None
     relief_angle_limit: float | None = None
+    feedback_damping: float = 0.0
 
     def __post_init__(self) -> None:
-        gains = ("kp", "kd", "object_gain", "object_integral_gain", "contact_gain", "force_gain")
+        gains = (
+            "kp", "kd", "object_gain", "object_integral_gain", "contact_gain", "force_gain",
+            "feedback_damping",
+        )  # fmt: skip
         for name in gains:
             _check_number(name, getattr(self, name), positive=False)
         for name in ("slip_threshold", "position_tolerance", "angle_tolerance", "contact_search"):
@@ -196,6 +219,11 @@ class ExecutionSettings:
                 f"ExecutionSettings.object_integral_gain={self.object_integral_gain!r} needs "
                 f"object_gain > 0 (the integral acts through the object-pose feedback), got "
                 f"object_gain={self.object_gain!r}"
+            )
+        if self.feedback_damping > 0 and self.object_gain == 0:
+            raise ValueError(
+                f"ExecutionSettings.feedback_damping={self.feedback_damping!r} needs object_gain > "
+                f"0 (it damps the feedback's joint motions), got object_gain={self.object_gain!r}"
             )
         if self.contact_gain > 0 and self.object_gain == 0:
             raise ValueError(
@@ -462,6 +490,7 @@ def execute_plan(
                 dt,
                 integral,
                 records,
+                s.feedback_damping,
             )
             if relief and not state.released:
                 qp, qm = q_plan[j], os_
@@ -554,7 +583,7 @@ def _contact_feedback(
             squeeze[k] += excess[k] * dt
         closure = closure - settings.force_gain * squeeze
         rate = rate - settings.force_gain * excess
-    c, c_rate = gap_closure_motion(codes, records, closure, rate)
+    c, c_rate = gap_closure_motion(codes, records, closure, rate, settings.feedback_damping)
     return (
         [offset[r] + c[r] for r in range(4)],
         [offset_rate[r] + c_rate[r] for r in range(4)],
@@ -573,12 +602,14 @@ def _integral_start(plan: PlanResult, settings: ExecutionSettings, t_goal: float
 
 
 def _object_feedback(
-    p, codes, object_states, joint_states, q_plan, q_dot_plan, gain, gain_i, dt, integral, records
-):
+    p, codes, object_states, joint_states, q_plan, q_dot_plan, gain, gain_i, dt, integral, records,
+    damping,
+):  # fmt: skip
     """The reference offsets of the object-pose feedback (module docstring) at a measured state:
     ``g dtheta(q_plan - q)`` and ``g dtheta(q_dot_plan - q_dot)`` as lists (zero where
     ``J_A`` is singular), with the integral action's terms when ``g_I`` (``gain_i``) ``> 0``
-    (``integral``, the segment's ``E``, is advanced in place)."""
+    (``integral``, the segment's ``E``, is advanced in place); ``damping`` is
+    ``feedback_damping``."""
     q = np.array([st[0] for st in object_states])
     q_dot = np.array([st[1] for st in object_states])
     th = np.array([st[0] for st in joint_states])
@@ -587,5 +618,5 @@ def _object_feedback(
     if gain_i > 0:  # g dtheta(dq + (g_I / g) E): the proportional path stays bit for bit at g_I 0
         integral += dq * dt
         dq, dqd = dq + (gain_i / gain) * integral, dqd + (gain_i / gain) * dq
-    d, d_rate = object_feedback_motion(p, codes, q, q_dot, th, th_dot, dq, dqd, records)
+    d, d_rate = object_feedback_motion(p, codes, q, q_dot, th, th_dot, dq, dqd, records, damping)
     return (gain * d).tolist(), (gain * d_rate).tolist()
