@@ -640,6 +640,12 @@ class ExhaustivePolicy(_ReplayPolicy):
         grid: Grid step [s] (default 0.25 s: 8 slots on the 2 s task).
         max_evaluations: Budget of inverse-problem evaluations per task (None: unbounded).
         null_levels: Levels of the null-space parameter tried on an env with ``redundancy``.
+        fractions: Instead of the grid, these switching fractions of the time left (largest
+            first as given; :func:`~baselines.search.decision_search`'s ``fractions``): the
+            cheapest plan over the actions of an encoding with time bins, e.g. ``(1, 0.75, 0.5,
+            0.25, 0)`` with ``null_levels`` ``(-1, 0, 1)`` for ``DiscreteActions`` with 5 bins
+            and 3 levels, the bound the agents of that encoding are cloned from
+            (:func:`experiments.agent_limits.encoding_plan`).
         rehearse: Keep only plans that also reach the goal when rehearsed in a nominal PyBullet
             world of the task (:class:`baselines.search.Rehearsal`: the simulator in the loop,
             on any env through :func:`~baselines.search.decision_search`): the cheapest plan on
@@ -659,10 +665,25 @@ class ExhaustivePolicy(_ReplayPolicy):
         max_evaluations: int | None = 200_000,
         null_levels: tuple[float, ...] = (-1.0, 0.0, 1.0),
         rehearse: bool = False,
+        fractions: tuple[float, ...] | None = None,
     ) -> None:
         super().__init__()
         if not isinstance(rehearse, (bool, np.bool_)):
             raise ValueError(f"rehearse must be True or False, got {rehearse!r}")
+        if fractions is not None:
+            values = list(fractions) if isinstance(fractions, (list, tuple)) else None
+            if not values or any(
+                isinstance(u, bool)
+                or not isinstance(u, (int, float, np.integer, np.floating))
+                or not 0.0 <= u <= 1.0
+                for u in values
+            ):
+                raise ValueError(
+                    f"fractions must be None or a non-empty sequence of numbers in [0, 1], got "
+                    f"{fractions!r}"
+                )
+            fractions = tuple(float(u) for u in values)
+        self.fractions = fractions
         self.rehearse = bool(rehearse)
         self.n_rehearsals = 0
         self.grid = _check_grid("grid", grid)
@@ -673,7 +694,7 @@ class ExhaustivePolicy(_ReplayPolicy):
         self.result = None
 
     def reset(self, env) -> None:
-        if self.rehearse or extended_decisions(env):
+        if self.rehearse or self.fractions is not None or extended_decisions(env):
             from baselines.search import Rehearsal, decision_search
 
             with Rehearsal(env) if self.rehearse else contextlib.nullcontext() as rehearsal:
@@ -683,6 +704,7 @@ class ExhaustivePolicy(_ReplayPolicy):
                     self.null_levels,
                     max_evaluations=self.max_evaluations,
                     verify=rehearsal,
+                    fractions=self.fractions,
                 )
             self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
             self._set_actions(self.result.actions)

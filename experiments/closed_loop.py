@@ -20,7 +20,8 @@ Writes into ``--out``:
 * ``summary.json``: the same numbers (:func:`~wag_gym.evaluation.harness.summarize` per row)
   and the run's metadata; ``records_{section}.csv``: one row per episode;
 * ``trajectories.png``: planned against executed object trajectories of the ``figure``'s two
-  runs (open loop against closed loop) under the same mismatch draw.
+  runs (``open`` and ``closed``, each labelled with the feedback it ran with) under the same
+  mismatch draw.
 
 Bad arguments print one line and exit with status 2.
 """
@@ -130,6 +131,13 @@ def _feedback(section: dict, entry: dict) -> str:
 
     kwargs = {**gym.spec(section["env"]).kwargs, **section["env_kwargs"], **entry["env_kwargs"]}
     return str(kwargs.get("feedback", "open"))
+
+
+def _figure_feedback(fig: dict, key: str) -> str:
+    """The feedback the figure's ``key`` run executes with, as the tables name it."""
+    return _feedback(
+        {"env": fig["env"], "env_kwargs": {}}, {"env_kwargs": fig[key].get("env_kwargs") or {}}
+    )
 
 
 def _pairs(section: dict, summary: dict) -> list[dict]:
@@ -257,8 +265,9 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         "",
         f"`trajectories.png`: planned against executed object trajectories on `{f['env']}`, "
         f"task {'default' if f.get('task_seed') is None else f['task_seed']}, mismatch seed "
-        f"{f.get('env_seed')}: `{f['open'].get('name', f['open']['kind'])}` (open loop) and "
-        f"`{f['closed'].get('name', f['closed']['kind'])}` (closed loop). Per-episode records in "
+        f"{f.get('env_seed')}: `{f['open'].get('name', f['open']['kind'])}` (feedback "
+        f"{_figure_feedback(f, 'open')}) and `{f['closed'].get('name', f['closed']['kind'])}` "
+        f"(feedback {_figure_feedback(f, 'closed')}). Per-episode records in "
         "`records_{section}.csv`.",
         "",
     ]
@@ -275,7 +284,7 @@ def _figure(fig: dict, out: Path) -> Path:
     for key in ("open", "closed"):
         spec = fig[key]
         policy = make_policy(spec["kind"], **(spec.get("params") or {}))
-        label = f"{spec.get('name', spec['kind'])} ({key} loop)"
+        label = f"{spec.get('name', spec['kind'])} (feedback {_figure_feedback(fig, key)})"
         captured = {}
 
         def keep(env, record, captured=captured) -> None:

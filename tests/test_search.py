@@ -322,6 +322,31 @@ def test_search_over_an_encodings_fractions_replays_in_that_encoding():
         decision_search(_model(), fractions=[1.5])
 
 
+def test_the_exhaustive_policy_over_an_encodings_fractions_is_the_encodings_bound():
+    """``ExhaustivePolicy(fractions=...)`` replays the search over the encoding's actions: its
+    plan is the one ``decision_search`` finds with those fractions, not the grid's, and it
+    replays to the goal at the planned cost; bad fractions are refused by value."""
+    from baselines.policies import ExhaustivePolicy
+
+    bins = (1.0, 0.75, 0.5, 0.25, 0.0)
+    policy = ExhaustivePolicy(fractions=list(bins), max_evaluations=400)
+    env = _model()
+    policy.reset(env)
+    want = decision_search(_model(), fractions=bins, max_evaluations=400)
+    assert policy.result.actions and policy.planned_cost == want.cost
+    assert [(i, list(p)) for i, p in policy.result.actions] == [
+        (i, list(p)) for i, p in want.actions
+    ]
+    obs, done = None, False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, env))
+        done = terminated or truncated
+    assert info["is_success"] and env.episode_cost == pytest.approx(want.cost, rel=1e-12)
+    for bad in ([], [1.5], (0.5, True), "0.5"):
+        with pytest.raises(ValueError, match=r"fractions must be None or a non-empty sequence"):
+            ExhaustivePolicy(fractions=bad)
+
+
 # ------------------------------------------------------------ rehearsal (simulator in the loop)
 def _same_actions(a, b) -> bool:
     return len(a) == len(b) and all(
