@@ -10,7 +10,12 @@ shows where the difference lies. Per policy of the config and per feedback, one 
 PyBullet with the config's executor settings; per segment, the torque cost PyBullet applied
 (eq. 31, :class:`~wag_gym.sim.executor.ExecutionResult`), the part of it in the segment's
 first ``window`` seconds (the transient after a switch) and the segment's planned cost (the
-model's). Outputs in ``--out``: ``table.md`` and ``summary.json``.
+model's), with the largest applied torque and the smallest singular value of the mode's contact
+rows ``J_A`` at the executed states (where the feedback's joint motions lose their conditioning:
+``ExecutionSettings.feedback_damping``). A config may name a task (``task_seed``) and a
+mismatch draw (``env_seed``; default: the paper's task, unseeded), and a policy entry its own
+``execution_settings`` (default: the config's), so that one episode can be compared across
+executors. Outputs in ``--out``: ``table.md`` and ``summary.json``.
 """
 
 from __future__ import annotations
@@ -27,16 +32,49 @@ from experiments import CONFIG_DIR, study_main
 __all__ = ["segment_costs", "run", "main"]
 
 DEFAULT_CONFIG = CONFIG_DIR / "segment_costs.yaml"
-CONFIG_KEYS = ("env", "execution_settings", "feedbacks", "window", "policies")
+CONFIG_KEYS = (
+    "env", "execution_settings", "feedbacks", "window", "policies", "task_seed", "env_seed",
+)  # fmt: skip
+
+
+def smallest_singular_value(task, plan, execution) -> float:
+    """The smallest singular value [m/rad] of the plan's mode's contact rows ``J_A`` (eq. 15,
+    18) over the executed states of one segment (the mode of the plan instant at each time)."""
+    from wag_gym.mechanics.assembly import constraint_rows
+    from wag_gym.mechanics.contact import N_FIELDS, contact_kinematics
+    from wag_gym.modes import NONE, ContactMode
+
+    p = task.packed()
+    C = np.zeros((4, N_FIELDS))
+    index = np.clip(np.searchsorted(plan.t, execution.t - 1e-12), 0, len(plan.t) - 1)
+    smallest = np.inf
+    for i, j in enumerate(index):
+        codes = ContactMode(plan.modes[j]).codes
+        q, q_dot = execution.q[i], execution.q_dot[i]
+        theta, theta_dot = execution.theta[i], execution.theta_dot[i]
+        for k in range(4):
+            if codes[k] != NONE:
+                contact_kinematics(p, q, q_dot, theta, theta_dot, k, C[k])
+        _, JA, *_ = constraint_rows(codes, C)
+        if JA.shape[0]:
+            smallest = min(smallest, float(np.linalg.svd(JA, compute_uv=False).min()))
+    return smallest
 
 
 def segment_costs(policy, env_id: str, feedback: str, execution_settings: dict,
-                  window: float) -> dict:  # fmt: skip
-    """One PyBullet episode of ``policy`` on the default task, its costs per segment.
+                  window: float, task_seed: int | None = None,
+                  env_seed: int | None = None) -> dict:  # fmt: skip
+    """One PyBullet episode of ``policy``, its costs per segment.
+
+    Args:
+        task_seed: The task (None: the paper's).
+        env_seed: The reset seed (a mismatch env's plant draw; None: unseeded).
 
     Returns:
         ``success``, the episode's executed and planned cost, and per segment ``executed``,
-        ``first`` (the executed cost of its first ``window`` seconds) and ``planned``.
+        ``first`` (the executed cost of its first ``window`` seconds), ``planned``,
+        ``max_torque`` (the largest applied joint torque [N m]) and ``min_singular``
+        (:func:`smallest_singular_value`).
     """
     import gymnasium as gym
 
@@ -45,7 +83,8 @@ def segment_costs(policy, env_id: str, feedback: str, execution_settings: dict,
     env = gym.make(env_id, physics="pybullet", feedback=feedback,
                    execution_settings=execution_settings)  # fmt: skip
     try:
-        obs, _ = env.reset()
+        options = None if task_seed is None else {"task_seed": task_seed}
+        obs, _ = env.reset(seed=env_seed, options=options)
         native = env.unwrapped
         policy.reset(native)
         done, info = False, {}
@@ -60,7 +99,10 @@ def segment_costs(policy, env_id: str, feedback: str, execution_settings: dict,
                 continue
             per_step = np.sum(seg.execution.tau**2, axis=1) * dt
             rows.append({"executed": float(per_step.sum()), "first": float(per_step[:steps].sum()),
-                         "planned": float(seg.plan.cost)})  # fmt: skip
+                         "planned": float(seg.plan.cost),
+                         "max_torque": float(np.abs(seg.execution.tau).max(initial=0.0)),
+                         "min_singular": smallest_singular_value(native.task, seg.plan,
+                                                                 seg.execution)})  # fmt: skip
     finally:
         env.close()
     return {
@@ -81,9 +123,11 @@ def run(cfg: dict, out: Path, command: str) -> dict:
     for entry in cfg["policies"]:
         for feedback in cfg["feedbacks"]:
             policy = make_policy(entry["kind"], **entry.get("params", {}))
+            settings = entry.get("execution_settings", cfg["execution_settings"])
             episodes[f"{entry['name']}|{feedback}"] = segment_costs(
-                policy, cfg["env"], feedback, cfg["execution_settings"], cfg["window"]
-            )
+                policy, cfg["env"], feedback, settings, cfg["window"], cfg.get("task_seed"),
+                cfg.get("env_seed"),
+            )  # fmt: skip
     summary = {
         **study_provenance(command, cfg, CONFIG_KEYS),
         "wall_time": time.perf_counter() - start,
@@ -97,27 +141,37 @@ def run(cfg: dict, out: Path, command: str) -> dict:
 
 def _table(s: dict) -> str:
     m, w = s["machine"], s["settings"]["window"]
+    task_seed, env_seed = s["settings"].get("task_seed"), s["settings"].get("env_seed")
+    task = "the default task" if task_seed is None else f"task {task_seed}"
+    task += "" if env_seed is None else f", reset seed {env_seed}"
     lines = [
         "# Executed against planned cost per segment, open loop against closed loop",
         "",
         f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
         f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s. "
         f"Config `{s['config']}` (SHA-256 {s['config_sha256'][:12]}): env {s['settings']['env']}, "
-        f"the default task, PyBullet, execution settings {s['settings']['execution_settings']}.",
+        f"{task}, PyBullet, execution settings {s['settings']['execution_settings']} (unless a "
+        "policy names its own).",
         "",
         "Per segment: the executed cost (eq. 31, the torques PyBullet applied) minus the "
         f"segment's planned cost, and in brackets the executed cost of its first {w * 1e3:.0f} "
-        "ms (the transient after the switch).",
+        "ms (the transient after the switch); the largest applied joint torque; the smallest "
+        "singular value of the mode's contact rows J_A at the executed states.",
         "",
-        "| policy | feedback | success | executed | planned | executed - planned, per segment |",
-        "|---|---|---|---|---|---|",
+        "| policy | feedback | success | executed | planned | executed - planned, per segment "
+        "| largest torque [N m], per segment | smallest singular value of J_A [m/rad], per "
+        "segment |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for key, e in s["episodes"].items():
         name, feedback = key.split("|")
         per = ", ".join(f"{r['executed'] - r['planned']:+.2f} ({r['first']:.2f})"
                         for r in e["segments"])  # fmt: skip
+        torques = ", ".join(f"{r['max_torque']:.1f}" for r in e["segments"])
+        singular = ", ".join(f"{r['min_singular']:.2g}" for r in e["segments"])
         lines.append(f"| {name} | {feedback} | {'yes' if e['success'] else 'no'} | "
-                     f"{e['executed']:.2f} | {e['planned']:.2f} | {per} |")  # fmt: skip
+                     f"{e['executed']:.2f} | {e['planned']:.2f} | {per} | {torques} "
+                     f"| {singular} |")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

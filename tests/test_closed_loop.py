@@ -463,3 +463,50 @@ def test_segment_costs_add_up_to_the_harness_episode_cost(tmp_path):
     # the first segment starts from the same state either way; the later ones differ
     open_, closed = (s["episodes"][f"fixed-4|{f}"]["segments"] for f in ("open", "closed"))
     assert open_[0] == closed[0] and open_[1] != closed[1]
+    for r in open_:  # the PD's feedforward plus correction, a well-conditioned -R-R grasp
+        assert 0.0 < r["max_torque"] < 50.0 and 0.01 < r["min_singular"] < 1.0
+
+
+def test_segment_costs_run_a_named_draw_under_each_policys_executor(tmp_path):
+    """segment_costs_singular.yaml: one draw of a held-out task (task_seed, env_seed), its two
+    policies the same plan under executors that differ by the feedback's damping alone; the
+    quick run records both and names the draw."""
+    import dataclasses
+
+    from experiments import CONFIG_DIR, segment_costs
+    from wag_gym.evaluation.config import load_config
+    from wag_gym.sim.executor import ExecutionSettings
+
+    path = CONFIG_DIR / "segment_costs_singular.yaml"
+    cfg = load_config(path, segment_costs.CONFIG_KEYS)
+    undamped, damped = cfg["policies"]
+    assert undamped["params"] == damped["params"] and "execution_settings" not in undamped
+    base = ExecutionSettings.of(cfg["execution_settings"])
+    assert ExecutionSettings.of(damped["execution_settings"]) == dataclasses.replace(
+        base, feedback_damping=0.005
+    )
+    assert (cfg["task_seed"], cfg["env_seed"]) == (54, 55000) and 54 in dexterous_split("held_out")
+    assert segment_costs.main(["--config", str(path), "--quick", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert set(s["episodes"]) == {"encoding bound undamped|open", "encoding bound damped|open"}
+    assert "task 54, reset seed 55000" in (tmp_path / "table.md").read_text()
+
+
+def test_the_smallest_singular_value_of_an_executed_segment_is_the_kernels_on_its_plan():
+    """experiments.segment_costs.smallest_singular_value on a segment whose "execution" is the
+    plan's own states gives the smallest singular value of J_A the inverse problem's rank check
+    recorded (eq. 24), over the same instants."""
+    from types import SimpleNamespace
+
+    from experiments.segment_costs import smallest_singular_value
+    from wag_gym.envs.whole_arm_grasp import WholeArmGraspEnv
+
+    env = WholeArmGraspEnv(physics="model")
+    env.reset(seed=0)
+    env.step((mode_index("-R-R"), np.array([0.25])))  # the first quarter of the task, rolling
+    plan = env.segments[-1].plan
+    own = SimpleNamespace(t=plan.t, q=plan.q, q_dot=plan.q_dot, theta=plan.theta,
+                          theta_dot=plan.theta_dot)  # fmt: skip
+    got = smallest_singular_value(env.task, plan, own)
+    assert got == pytest.approx(plan.smallest_singular_values[:, 0].min(), rel=1e-6)
+    assert 0.01 < got < 1.0

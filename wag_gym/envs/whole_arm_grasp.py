@@ -324,7 +324,8 @@ class WholeArmGraspEnv(gym.Env):
       ``"object_integral_gain"`` its integral action, ``"object_integral_last_only"`` that
       action in the last segment alone, ``"contact_gain"`` the contact feedback that closes a
       mode link's measured separation from the object, ``"force_gain"`` its squeeze relief and
-      ``"relief_position_limit"`` / ``"relief_angle_limit"`` the relief's release; default None,
+      ``"relief_position_limit"`` / ``"relief_angle_limit"`` the relief's release,
+      ``"feedback_damping"`` damped least squares in the feedback's joint motions; default None,
       the PD tracking of the planned joints alone).
     * ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer, uint8 HxWx3) or
       ``"human"`` (the same frame shown with matplotlib). Rolling links are drawn blue, sliding
@@ -373,7 +374,8 @@ class WholeArmGraspEnv(gym.Env):
       ``contact_gain`` and ``contact_search`` (the contact feedback; default 0: unchanged
       behaviour). Then ``force_gain``, ``relief_position_limit`` and ``relief_angle_limit``
       (the contact feedback's squeeze relief and its release; default 0 and None: unchanged
-      behaviour).
+      behaviour). Then ``feedback_damping`` (damped least squares in the feedback's joint
+      motions; default 0: unchanged behaviour).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
