@@ -145,7 +145,7 @@ def _table(s: dict) -> str:
     task = "the default task" if task_seed is None else f"task {task_seed}"
     task += "" if env_seed is None else f", reset seed {env_seed}"
     lines = [
-        "# Executed against planned cost per segment, open loop against closed loop",
+        "# Executed against planned cost per segment",
         "",
         f"`{s['command']}` at commit {m['commit']}, {s['finished']} UTC, on {m['platform']} "
         f"({m['processor']}, {m['cpus']} CPUs, one process); wall time {s['wall_time']:.0f} s. "
