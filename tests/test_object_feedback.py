@@ -690,3 +690,39 @@ def test_the_released_relief_closed_loop_runs_the_train_splits_executor():
     assert train == dataclasses.replace(
         base, force_gain=3e-3, relief_position_limit=1e-3, relief_angle_limit=0.00873
     )
+
+
+def test_the_damped_closed_loop_runs_the_damping_the_train_split_picks():
+    """closed_loop_damped.yaml runs closed_loop_relief.yaml's executor with the feedback_damping
+    that feedback_damping_mismatch.yaml picks on the train split (the smallest with the most
+    successes over its policies, results/feedback_damping_mismatch), in every section, and that
+    study is relief_release_mismatch.yaml's with the damping alone added."""
+    import dataclasses
+
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import load_benchmark_config
+    from experiments.closed_loop import load_closed_loop_config
+
+    released = load_benchmark_config(CONFIG_DIR / "relief_release_mismatch.yaml")
+    (base,) = {
+        ExecutionSettings.of(p["env_kwargs"]["execution_settings"]) for p in released["policies"]
+    }
+    study = load_benchmark_config(CONFIG_DIR / "feedback_damping_mismatch.yaml")
+    summary = json.loads((RESULTS / "feedback_damping_mismatch" / "summary.json").read_text())
+    successes: dict[float, int] = {}
+    for entry in study["policies"]:
+        setting = ExecutionSettings.of(entry["env_kwargs"]["execution_settings"])
+        assert setting == dataclasses.replace(base, feedback_damping=setting.feedback_damping)
+        (train,) = [v for k, v in summary["policies"][entry["name"]].items() if k != "default"]
+        successes[setting.feedback_damping] = (
+            successes.get(setting.feedback_damping, 0) + train["n_success"]
+        )
+    assert set(successes) == {0.005, 0.01, 0.02}
+    picked = min(lam for lam, n in successes.items() if n == max(successes.values()))
+    damped = load_closed_loop_config(CONFIG_DIR / "closed_loop_damped.yaml")
+    relief = load_closed_loop_config(CONFIG_DIR / "closed_loop_relief.yaml")
+    for name, section in damped["sections"].items():
+        settings = ExecutionSettings.of(section["env_kwargs"]["execution_settings"])
+        assert settings == dataclasses.replace(base, feedback_damping=picked)
+        assert section["task_seeds"] == relief["sections"][name]["task_seeds"]
+    assert not set(study["task_seeds"]) & set(damped["sections"]["mismatch"]["task_seeds"])

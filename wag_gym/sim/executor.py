@@ -99,10 +99,10 @@ the relief is never released.
 paper). Every ``dtheta`` above solves the mode's contact rows ``J_A``. Near a configuration
 where ``J_A`` loses rank (e.g. a whole finger sliding on the object, the two links' normals
 nearly dependent through its joints) the exact solution's gain ``1 / sigma`` along the
-vanishing singular value ``sigma`` grows without bound: on one held-out mismatch episode of
-the dexterous tier ``sigma`` fell from 0.08 to 1e-4 m/rad in the last 0.4 s of a plan, the
-references jumped by 7.6 rad and the applied torques reached 770 N m, 70 times the plan's cost
-in that segment (``experiments/configs/feedback_damping_mismatch.yaml``). With ``lambda`` the
+vanishing singular value ``sigma`` grows without bound: on one held-out mismatch draw of the
+dexterous tier (task 54, ``results/segment_costs_singular``) ``sigma`` falls to 1.4e-4 m/rad
+in a plan's last segment (0.084 in the one before), the applied torques reach 770 N m and the
+segment costs 1550 more than planned, though the object still ends at the goal. With ``lambda`` the
 solves are the damped least-squares ones (Nakamura and Hanafusa 1986, Wampler 1986; ``J_A
 J_A^T + lambda^2 I`` for the Gram matrix,
 :func:`~wag_gym.mechanics.instant.joint_motion_for_object_motion`): the gain is ``sigma /
