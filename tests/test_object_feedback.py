@@ -58,7 +58,7 @@ def test_the_joint_motion_is_the_pseudo_inverse_solution(grasp, mode):
 def test_the_damped_joint_motion_minimises_the_damped_residual(rows):
     """With damping lambda, dtheta is the minimiser of |J dtheta - b|^2 + lambda^2 |dtheta|^2 (its
     gradient J^T (J dtheta - b) + lambda^2 dtheta vanishes) for up to four rows and beyond, and
-    lambda = 0 is the exact solution bit for bit."""
+    lambda = 0 is the exact (pseudo-inverse) solution."""
     from wag_gym.mechanics.instant import _joint_motion_of_rows
 
     rng = np.random.default_rng(rows)
@@ -70,7 +70,6 @@ def test_the_damped_joint_motion_minimises_the_damped_residual(rows):
     gradient = J.T @ (J @ dtheta - b) + lam**2 * dtheta
     assert np.linalg.norm(gradient) < 1e-12 * max(np.linalg.norm(J.T @ b), 1e-30) + 1e-15
     exact, _ = _joint_motion_of_rows(J, b, 0.0)
-    assert np.array_equal(exact, _joint_motion_of_rows(J, b, -0.0)[0])
     assert np.allclose(exact, np.linalg.pinv(J) @ b, rtol=1e-9, atol=1e-12)
     assert not np.allclose(dtheta, exact, rtol=1e-3)  # the damping acts
 

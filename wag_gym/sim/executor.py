@@ -106,9 +106,9 @@ segment costs 1550 more than planned, though the object still ends at the goal. 
 solves are the damped least-squares ones (Nakamura and Hanafusa 1986, Wampler 1986; ``J_A
 J_A^T + lambda^2 I`` for the Gram matrix,
 :func:`~wag_gym.mechanics.instant.joint_motion_for_object_motion`): the gain is ``sigma /
-(sigma^2 + lambda^2) <= 1 / (2 lambda)``, and ``lambda`` well below the rows' usual singular
-values (0.05-0.1 m/rad) leaves them nearly exact elsewhere. With ``lambda = 0`` (default) the
-execution is the one above, bit for bit.
+(sigma^2 + lambda^2) <= 1 / (2 lambda)``, and a ``lambda`` well below the rows' singular values
+elsewhere (0.084-0.17 m/rad in that episode's other segments) leaves those solves nearly exact.
+With ``lambda = 0`` (default) the execution is the one above, bit for bit.
 
 What is measured: the applied torques and their cost ``sum tau^T tau dt`` (eq. 31, rectangle rule
 of the zero-order hold), the object and joint states at every step, and every ``contact_every``
