@@ -670,20 +670,10 @@ class ExhaustivePolicy(_ReplayPolicy):
         super().__init__()
         if not isinstance(rehearse, (bool, np.bool_)):
             raise ValueError(f"rehearse must be True or False, got {rehearse!r}")
-        if fractions is not None:
-            values = list(fractions) if isinstance(fractions, (list, tuple)) else None
-            if not values or any(
-                isinstance(u, bool)
-                or not isinstance(u, (int, float, np.integer, np.floating))
-                or not 0.0 <= u <= 1.0
-                for u in values
-            ):
-                raise ValueError(
-                    f"fractions must be None or a non-empty sequence of numbers in [0, 1], got "
-                    f"{fractions!r}"
-                )
-            fractions = tuple(float(u) for u in values)
-        self.fractions = fractions
+        from baselines.search import check_fractions
+
+        checked = check_fractions(fractions)
+        self.fractions = None if checked is None else tuple(checked)
         self.rehearse = bool(rehearse)
         self.n_rehearsals = 0
         self.grid = _check_grid("grid", grid)

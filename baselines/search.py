@@ -41,7 +41,10 @@ import numpy as np
 from wag_gym.evaluation.policy import NativeAction, native_action
 from wag_gym.modes import ContactMode, decode_mode, mode_index
 
-__all__ = ["DecisionPlan", "Rehearsal", "decision_search", "decision_planner", "redundant"]
+__all__ = [
+    "DecisionPlan", "Rehearsal", "check_fractions", "decision_search", "decision_planner",
+    "redundant",
+]  # fmt: skip
 
 
 @dataclass
@@ -145,6 +148,29 @@ def _check_levels(null_levels: Sequence[float]) -> list[float]:
     if not levels or any(not (math.isfinite(v) and -1.0 <= v <= 1.0) for v in levels):
         raise ValueError(f"null_levels must be numbers in [-1, 1], got {list(null_levels)!r}")
     return levels
+
+
+def check_fractions(fractions) -> list[float] | None:
+    """:func:`decision_search`'s ``fractions``: None, or a non-empty list, tuple or array of
+    numbers in [0, 1] (as floats, in the order given).
+
+    Raises:
+        ValueError: naming the bad value.
+    """
+    if fractions is None:
+        return None
+    values = list(fractions) if isinstance(fractions, (list, tuple, np.ndarray)) else None
+    if not values or any(
+        isinstance(u, bool)
+        or not isinstance(u, (int, float, np.integer, np.floating))
+        or not 0.0 <= u <= 1.0
+        for u in values
+    ):
+        raise ValueError(
+            f"fractions must be None or a non-empty sequence of numbers in [0, 1], got "
+            f"{fractions!r}"
+        )
+    return [float(u) for u in values]
 
 
 def _plan_of(path: list, cost: float, stats: dict) -> DecisionPlan:
@@ -266,10 +292,7 @@ def decision_search(
     if abs(T / grid - round(T / grid)) > 1e-9:
         raise ValueError(f"grid={grid} must divide t_goal={T} into whole slots")
     levels = _check_levels(null_levels)
-    if fractions is not None:
-        fractions = [float(u) for u in fractions]
-        if not fractions or any(not (math.isfinite(u) and 0.0 <= u <= 1.0) for u in fractions):
-            raise ValueError(f"fractions must be numbers in [0, 1], got {fractions!r}")
+    fractions = check_fractions(fractions)
     if max_evaluations is not None and (
         isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
     ):

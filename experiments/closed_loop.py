@@ -123,21 +123,27 @@ def _section(sec, name: str, where: str) -> dict:
     return out
 
 
-def _feedback(section: dict, entry: dict) -> str:
-    """The feedback an entry's episodes ran with (its env id's default, then the kwargs)."""
+def _feedback(env_id: str, *env_kwargs: dict | None) -> str:
+    """The feedback episodes of ``env_id`` run with under ``env_kwargs`` (its default, then
+    each mapping of kwargs over it), as the tables name it."""
     import gymnasium as gym
 
     import wag_gym  # noqa: F401  (registers the ids)
 
-    kwargs = {**gym.spec(section["env"]).kwargs, **section["env_kwargs"], **entry["env_kwargs"]}
+    kwargs = dict(gym.spec(env_id).kwargs)
+    for extra in env_kwargs:
+        kwargs.update(extra or {})
     return str(kwargs.get("feedback", "open"))
 
 
+def _entry_feedback(section: dict, entry: dict) -> str:
+    """The feedback a section's entry ran with."""
+    return _feedback(section["env"], section["env_kwargs"], entry["env_kwargs"])
+
+
 def _figure_feedback(fig: dict, key: str) -> str:
-    """The feedback the figure's ``key`` run executes with, as the tables name it."""
-    return _feedback(
-        {"env": fig["env"], "env_kwargs": {}}, {"env_kwargs": fig[key].get("env_kwargs") or {}}
-    )
+    """The feedback the figure's ``key`` run executes with."""
+    return _feedback(fig["env"], fig[key].get("env_kwargs"))
 
 
 def _pairs(section: dict, summary: dict) -> list[dict]:
@@ -146,11 +152,11 @@ def _pairs(section: dict, summary: dict) -> list[dict]:
     out = []
     entries = section["policies"]
     for closed in entries:
-        if _feedback(section, closed) == "open":
+        if _entry_feedback(section, closed) == "open":
             continue
         for opened in entries:
             same = (opened["kind"], opened["params"]) == (closed["kind"], closed["params"])
-            if not same or _feedback(section, opened) != "open":
+            if not same or _entry_feedback(section, opened) != "open":
                 continue
             for task_set, c in summary[closed["name"]].items():
                 o = summary[opened["name"]].get(task_set)
@@ -369,7 +375,7 @@ def run(
                 {
                     "policy": row["policy"],
                     "task_set": row["task_set"],
-                    "feedback": _feedback(sec, entry),
+                    "feedback": _entry_feedback(sec, entry),
                     "summary": s,
                 }
             )
