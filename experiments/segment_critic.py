@@ -140,16 +140,17 @@ def _check_config(cfg: dict) -> dict:
             f"{agents!r}"
         )
     filters = cfg["filters"]
-    if not isinstance(filters, list) or not filters or any(
-        not isinstance(f, dict) or set(f) - {"within"} for f in filters
+    if (
+        not isinstance(filters, list)
+        or not filters
+        or any(not isinstance(f, dict) or set(f) - {"within"} for f in filters)
     ):
         raise UsageError(
             f"filters must list mappings with optionally within (CriticFilter's), got {filters!r}"
         )
     guided = cfg["guided"]
     if not isinstance(guided, list) or any(
-        not isinstance(g, dict) or "lookahead" not in g or set(g) - set(GUIDED_KEYS)
-        for g in guided
+        not isinstance(g, dict) or "lookahead" not in g or set(g) - set(GUIDED_KEYS) for g in guided
     ):
         raise UsageError(
             f"guided must list mappings with lookahead and optionally "

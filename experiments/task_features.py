@@ -200,8 +200,13 @@ def _check_config(cfg: dict) -> dict:
     from wag_gym.evaluation.config import UsageError
 
     variants = cfg["variants"]
-    if not (isinstance(variants, dict) and variants and all(
-            isinstance(v, list) and all(n in TASK_FEATURES for n in v) for v in variants.values())):
+    if not (
+        isinstance(variants, dict)
+        and variants
+        and all(
+            isinstance(v, list) and all(n in TASK_FEATURES for n in v) for v in variants.values()
+        )
+    ):
         raise UsageError(
             f"variants must map names to lists of task features ({', '.join(TASK_FEATURES)}), "
             f"got {variants!r}"
@@ -293,10 +298,20 @@ def _table(s: dict, tasks: dict) -> str:
         observed = ", ".join(s["settings"]["variants"][name]) or "the env's observation only"
         for label, row in res["rows"].items():
             lines.append(policy_table_row(f"{label} [{name}: {observed}]", row))
-    lines += ["", "Segments the lookahead solved per held-out task (mean): " + "; ".join(
-        f"{name} " + ", ".join(f"{row['held_out']['segments']:.1f}"
-                               for label, row in res["rows"].items() if "lookahead" in label)
-        for name, res in s["variants"].items()) + " (the clones' seeds, then the ensemble)."]
+    lines += [
+        "",
+        "Segments the lookahead solved per held-out task (mean): "
+        + "; ".join(
+            f"{name} "
+            + ", ".join(
+                f"{row['held_out']['segments']:.1f}"
+                for label, row in res["rows"].items()
+                if "lookahead" in label
+            )
+            for name, res in s["variants"].items()
+        )
+        + " (the clones' seeds, then the ensemble).",
+    ]
     lines += ["", "Behaviour cloning, final negative log-likelihood per seed: " + "; ".join(
         f"{name} " + ", ".join(f"{v[1]:.3f}" for v in res["losses"].values())
         for name, res in s["variants"].items()) + ".", ""]  # fmt: skip
