@@ -13,10 +13,11 @@ Writes into ``--out``:
 
 * ``table.md``: per section, policy and task set: success, executed cost (eq. 31) over the
   successes, the pose error at the goal (position [mm], angle [deg], over the successes), the
-  decision time per episode and the largest gap [mm] and rolling slip [mm/s] at a decision start
-  (what the constraint stabilisation absorbs); the closed-vs-open comparison of every policy
-  run both ways in a section; and a header naming the machine, the commit, the config and the
-  wall time;
+  decision time per episode, the segments its search solved per episode (inverse problems of
+  the model: where a search's decision time goes), and the largest gap [mm] and rolling slip
+  [mm/s] at a decision start (what the constraint stabilisation absorbs); the closed-vs-open
+  comparison of every policy run both ways in a section; and a header naming the machine, the
+  commit, the config and the wall time;
 * ``summary.json``: the same numbers (:func:`~wag_gym.evaluation.harness.summarize` per row)
   and the run's metadata; ``records_{section}.csv``: one row per episode;
 * ``trajectories.png``: planned against executed object trajectories of the ``figure``'s two
@@ -216,9 +217,10 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         "cost int tau^T tau dt (eq. 31) of the torques applied in PyBullet, mean \u00b1 sample std "
         "over the successes. Goal error: the measured final pose's distance from the goal, over "
         "the successes. Decision: the policy's computing time per episode (planning), the "
-        "simulation excluded. Gap / slip: the largest gap of a contact and slip of a rolling "
-        "contact of the model at a decision start, over all episodes (closed loop: at the "
-        "measured state; open loop: at the model's own state).",
+        "simulation excluded. Segments: the model segments (inverse problems) its search solved "
+        "per episode (- for a policy that solves none). Gap / slip: the largest gap of a "
+        "contact and slip of a rolling contact of the model at a decision start, over all "
+        "episodes (closed loop: at the measured state; open loop: at the model's own state).",
     ]
     for name, sec in cfg["sections"].items():
         rows, _, pairs, versus = tables[name]
@@ -237,8 +239,8 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
             ),
             "",
             "| policy | feedback | task set | episodes | success | cost | goal error [mm / deg] "
-            "| decision [s] | gap [mm] | slip [mm/s] |",
-            "|---|---|---|---|---|---|---|---|---|---|",
+            "| decision [s] | segments | gap [mm] | slip [mm/s] |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in rows:
             s = r["summary"]
@@ -251,7 +253,8 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
                 f"| {r['policy']} | {r['feedback']} | {r['task_set']} | {s['n_episodes']} | "
                 f"{100 * s['success_rate']:.0f} % | {cost} | "
                 f"{_fmt(s['goal_error_mm_mean'])} / {_fmt(s['goal_error_deg_mean'], '.3f')} | "
-                f"{s['wall_time_mean']:.3f} | {_fmt(s['start_gap_max'], '.3f', 1e3)} | "
+                f"{s['wall_time_mean']:.3f} | {_fmt(s['evaluations_mean'], '.1f')} | "
+                f"{_fmt(s['start_gap_max'], '.3f', 1e3)} | "
                 f"{_fmt(s['start_slip_max'], '.3f', 1e3)} |"
             )
         if pairs:

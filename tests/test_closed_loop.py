@@ -397,6 +397,16 @@ def test_closed_loop_experiment_quick(tmp_path):
         assert (tmp_path / f"records_{name}.csv").stat().st_size > 0
     row = summary["sections"]["mismatch"]["policies"]["receding-10"]["default"]
     assert row["n_episodes"] == 1 and row["start_gap_max"] > 1e-4
+    # the segments column of the mismatch section (the first): the re-planner's solved
+    # segments per episode, none for fixed-4
+    header = next(line for line in table.splitlines() if line.startswith("| policy |"))
+    column = [c.strip() for c in header.split("|")].index("segments")
+    cells = {}
+    for line in table.splitlines():
+        if line.startswith(("| receding-10 | closed | default", "| fixed-4 | open | default")):
+            cells.setdefault(line.split("|")[1].strip(), line.split("|")[column].strip())
+    assert row["evaluations_mean"] >= 1
+    assert cells == {"receding-10": f"{row['evaluations_mean']:.1f}", "fixed-4": "-"}
 
 
 def test_closed_loop_configs(tmp_path):

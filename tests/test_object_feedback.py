@@ -725,3 +725,44 @@ def test_the_damped_closed_loop_runs_the_damping_the_train_split_picks():
         assert settings == dataclasses.replace(base, feedback_damping=picked)
         assert section["task_seeds"] == relief["sections"][name]["task_seeds"]
     assert not set(study["task_seeds"]) & set(damped["sections"]["mismatch"]["task_seeds"])
+
+
+def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loop():
+    """closed_loop_budget.yaml runs closed_loop_damped.yaml's env, executor, draws, re-planner and
+    agent runs; its agents differ from the damped study's only in their search's budget, beam and
+    bound, every search budget is distinct within a beam, and its figure's draw is one of its
+    episodes (task 26's first mismatch seed)."""
+    from experiments import CONFIG_DIR
+    from experiments.benchmark import GUIDED_OPTIONS
+    from experiments.closed_loop import load_closed_loop_config
+
+    damped = load_closed_loop_config(CONFIG_DIR / "closed_loop_damped.yaml")["sections"]["mismatch"]
+    budget = load_closed_loop_config(CONFIG_DIR / "closed_loop_budget.yaml")
+    section = budget["sections"]["mismatch"]
+    for key in ("env", "physics", "env_kwargs", "task_seeds", "env_seeds", "env_seed_stride"):
+        assert section[key] == damped[key], key
+    by_name = {e["name"]: e for e in damped["policies"]}
+    assert section["reference"] == "receding-10-fallback"
+    for entry in section["policies"]:
+        if entry["kind"] != "agent":
+            assert entry == by_name[entry["name"]]
+    agents = [e for e in section["policies"] if e["kind"] == "agent"]
+    damped_agents = [e for e in damped["policies"] if e["kind"] == "agent"]
+    (runs,) = {tuple(e["params"]["run"]) for e in agents + damped_agents}
+    assert len(runs) == 3
+    searches = set()
+    for entry in agents:
+        params = {k: v for k, v in entry["params"].items() if k != "run"}
+        assert set(params) <= {"lookahead", *GUIDED_OPTIONS}
+        key = (params["top_k"], params.get("first_found", True), params.get("improve"))
+        assert (key, params["lookahead"]) not in searches
+        searches.add((key, params["lookahead"]))
+    assert {s[0][0] for s in searches} == {3, 5}
+    fig = budget["figure"]
+    assert fig["env"] == section["env"] and fig["task_seed"] in section["task_seeds"]
+    assert fig["env_seed"] == section["env_seed_stride"] * (fig["task_seed"] + 1) + min(
+        section["env_seeds"]
+    )
+    for key in ("open", "closed"):
+        settings = fig[key]["env_kwargs"]["execution_settings"]
+        assert settings == section["env_kwargs"]["execution_settings"]
