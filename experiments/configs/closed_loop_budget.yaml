@@ -4,7 +4,7 @@
 # results/closed_loop_budget --ray --workers 2, issue 10).
 #
 # closed_loop_damped.yaml's executor, draws, re-planner and agents (runs/clone_agent of
-# clone_agent.yaml), with the ensemble's branch and bound over its 3 (and 5) most probable
+# clone_agent.yaml), with the ensemble's branch and bound over its 2, 3 and 5 most probable
 # actions per decision at more budgets: how the agent's cost against the re-planner's falls as
 # its decision time grows, beside the segments each search solved (the decision time is about
 # the segments times the time of one segment solve, so a budget in time is one in segments).
@@ -27,6 +27,8 @@ sections:
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
       - {name: model ensemble + lookahead 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + branch and bound 60 top 2, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 2, first_found: false}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + branch and bound 120 top 2, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 120, top_k: 2, first_found: false}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 30 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 30, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 120 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 120, top_k: 3, first_found: false}, env_kwargs: {feedback: open}}
