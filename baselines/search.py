@@ -247,8 +247,9 @@ def decision_search(
         grid: Switching times on ``k grid`` [s]; must divide ``t_goal``.
         fractions: Instead of the grid, these switching fractions of the action (``u`` in
             [0, 1] of the time left, largest first as given): the switching times an encoding
-            with time bins can reach (``DiscreteActions``: ``j / (K - 1)``), so that the search
-            is the optimum over that encoding's actions.
+            with time bins can reach (``DiscreteActions``:
+            :func:`~wag_gym.envs.encodings.bin_fractions`), so that the search is the optimum
+            over that encoding's actions.
         null_levels: Levels of ``null_motion`` in [-1, 1] tried for redundant modes (used when
             ``env.redundancy``).
         max_evaluations: Budget of solved segments (None: unbounded).

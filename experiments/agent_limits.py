@@ -108,10 +108,10 @@ def encoding_plan(env, obs: np.ndarray, max_evaluations: int, rehearse: bool = F
         RuntimeError: if the plan does not replay through the encoding to the goal.
     """
     from baselines.search import Rehearsal, decision_search
-    from wag_gym.envs.encodings import encode_discrete
+    from wag_gym.envs.encodings import bin_fractions, encode_discrete
 
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
-    fractions = [j / (bins - 1) for j in range(bins - 1, -1, -1)]  # longest segment first
+    fractions = bin_fractions(bins)
     native = env.unwrapped
     with Rehearsal(native) if rehearse else contextlib.nullcontext() as rehearsal:
         plan = decision_search(

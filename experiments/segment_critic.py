@@ -81,7 +81,7 @@ def branch_unit(spec: dict) -> dict:
     """
     from baselines.search import decision_search
     from experiments.clone_agent import model_env
-    from wag_gym.envs.encodings import encode_discrete
+    from wag_gym.envs.encodings import bin_fractions, encode_discrete
     from wag_gym.envs.task_family import seeded_wide_task
 
     if spec["source"] == "tier":
@@ -107,7 +107,7 @@ def branch_unit(spec: dict) -> dict:
         env.unwrapped,
         null_levels=levels,
         max_evaluations=spec["max_evaluations"],
-        fractions=[j / (bins - 1) for j in range(bins - 1, -1, -1)],
+        fractions=bin_fractions(bins),
         on_children=record,
     )
     return {"obs": obs, "samples": samples, "found": plan.found,

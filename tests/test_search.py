@@ -406,3 +406,24 @@ def test_the_rehearsed_exhaustive_policy_replays_only_what_pybullet_executes():
     assert not policy.result.found and policy.n_rehearsals == policy.result.n_rejected >= 1
     with pytest.raises(ValueError, match="rehearse must be True or False, got 'yes'"):
         ExhaustivePolicy(rehearse="yes")
+
+
+@pytest.mark.parametrize("bins", [2, 3, 5, 9])
+def test_bin_fractions_are_the_encodings_own_switching_fractions(bins):
+    """``bin_fractions(K)``: every fraction the discrete encoding decodes, each once, largest
+    first, and each encodes back to its bin."""
+    from wag_gym.envs.encodings import bin_fractions, decode_discrete, encode_discrete
+
+    fractions = bin_fractions(bins)
+    decoded = [decode_discrete(j, bins)[1] for j in range(bins)]
+    assert fractions == sorted(decoded, reverse=True) and len(set(fractions)) == bins
+    assert fractions[0] == 1.0 and fractions[-1] == 0.0
+    assert [encode_discrete(0, f, bins) for f in fractions] == list(range(bins - 1, -1, -1))
+
+
+@pytest.mark.parametrize("bins", [1, 0, 2.0, True, "5"])
+def test_bin_fractions_rejects_a_bad_bin_count(bins):
+    from wag_gym.envs.encodings import bin_fractions
+
+    with pytest.raises(ValueError, match="bins must be an integer >= 2"):
+        bin_fractions(bins)

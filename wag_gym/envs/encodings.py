@@ -54,6 +54,7 @@ __all__ = [
     "decode_box",
     "decode_discrete",
     "encode_discrete",
+    "bin_fractions",
     "native_action_of",
     "check_null_levels",
     "hybrid_box",
@@ -150,6 +151,19 @@ def decode_discrete(action, bins: int, null_levels: tuple[float, ...] | None = N
     if null_levels is None:
         return mode, j / (bins - 1)
     return mode, j / (bins - 1), float(null_levels[level])
+
+
+def bin_fractions(bins: int) -> list[float]:
+    """The switching fractions ``j / (K - 1)`` of ``K`` time bins, largest (longest segment)
+    first: the switching times the discrete encoding reaches, as
+    :func:`baselines.search.decision_search`'s ``fractions`` take them.
+
+    Raises:
+        ValueError: for ``bins`` not an integer >= 2.
+    """
+    if isinstance(bins, (bool, np.bool_)) or not isinstance(bins, (int, np.integer)) or bins < 2:
+        raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
+    return [j / (bins - 1) for j in range(bins - 1, -1, -1)]
 
 
 def encode_discrete(
