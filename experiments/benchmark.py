@@ -18,8 +18,8 @@ set, executed in PyBullet, and writes into ``--out``:
   std over the successful episodes, planned cost, cost ratio to the reference on the tasks both
   solve, decision wall time per task, inverse-problem evaluations), with a header naming the
   machine, the date, the config and the total run time; with the config's ``versus`` (policy
-  names), also each policy's cost against each of them on the episodes both solve
-  (:func:`versus_rows`);
+  names), also each policy's cost against each of them on the episodes both solve, and its
+  decision time against theirs (:func:`versus_rows`);
 * ``figures/``: for the default task, the transition graph (fig. 10), snapshots (fig. 11) and the
   torques / forces / slip velocities of the configured planner run with its ``trajectory.csv``,
   and the same figures of every agent's mode sequence.
@@ -493,9 +493,14 @@ def versus_rows(cfg: dict, records: dict) -> dict:
     A pair is an episode of the policy and one of the other's on the same task and env seed, both
     successful (the other's policy seeds each make a pair).
 
+    Beside the costs, the decision times: each policy's mean decision time over its task-set
+    episodes (every one, solved or not: both run the same episodes) and how many times the
+    other's exceeds it (``speedup``; None for a policy that took no measurable time).
+
     Returns:
-        ``{other: {name: {pairs, cost, other_cost, ratio}}}``: the mean executed costs over the
-        pairs and their ratio (None without a pair).
+        ``{other: {name: {pairs, cost, other_cost, ratio, decision, other_decision,
+        speedup}}}``: the mean executed costs over the pairs and their ratio (None without a
+        pair), and the mean decision times [s] and their ratio.
     """
     import numpy as np
 
@@ -505,6 +510,7 @@ def versus_rows(cfg: dict, records: dict) -> dict:
         for r in records[other]:
             if r.task_seed is not None and r.success:
                 theirs.setdefault((r.task, r.env_seed), []).append(r.cost)
+        their_time = _task_set_decision_time(records[other])
         rows = {}
         for entry in cfg["policies"]:
             if entry["name"] == other:
@@ -516,9 +522,20 @@ def versus_rows(cfg: dict, records: dict) -> dict:
             if len(pairs):
                 mine, their = pairs.mean(axis=0)
                 row.update(cost=float(mine), other_cost=float(their), ratio=float(mine / their))
+            my_time = _task_set_decision_time(records[entry["name"]])
+            speedup = None
+            if my_time and their_time is not None:
+                speedup = their_time / my_time
+            row.update(decision=my_time, other_decision=their_time, speedup=speedup)
             rows[entry["name"]] = row
         out[other] = rows
     return out
+
+
+def _task_set_decision_time(records) -> float | None:
+    """The mean decision time [s] over the task-set episodes of ``records`` (None without)."""
+    times = [r.decision_time for r in records if r.task_seed is not None]
+    return float(sum(times) / len(times)) if times else None
 
 
 def versus_markdown(versus: dict, task_set: str) -> list[str]:
@@ -529,14 +546,18 @@ def versus_markdown(versus: dict, task_set: str) -> list[str]:
             "",
             f"Against `{other}` on the {task_set} episodes both solve (pairs: an episode of the "
             f"policy and one of `{other}`'s on the same task and env seed, each of its seeds a "
-            "pair): the mean executed cost of each over the pairs, and their ratio.",
+            "pair): the mean executed cost of each over the pairs, and their ratio; the mean "
+            f"decision time of each over its {task_set} episodes (every one), and how many "
+            f"times `{other}`'s exceeds the policy's.",
             "",
-            f"| policy | pairs | cost | `{other}`'s cost | ratio |",
-            "|---|---|---|---|---|",
+            f"| policy | pairs | cost | `{other}`'s cost | ratio | decision [s] | "
+            f"`{other}`'s decision [s] | times faster |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         lines += [
             f"| {name} | {v['pairs']} | {_fmt(v['cost'])} | {_fmt(v['other_cost'])} | "
-            f"{_fmt(v['ratio'], '.3f')} |"
+            f"{_fmt(v['ratio'], '.3f')} | {_fmt(v['decision'], '.3f')} | "
+            f"{_fmt(v['other_decision'], '.3f')} | {_fmt(v['speedup'], '.1f')} |"
             for name, v in against.items()
         ]
     return lines

@@ -413,17 +413,19 @@ def test_versus_pairs_each_episode_with_the_others_on_its_task_and_env_seed(tmp_
 
     from experiments.benchmark import versus_rows
 
-    def rec(task, cost, success=True, env_seed=None):
+    def rec(task, cost, success=True, env_seed=None, decision_time=1.0):
         seed = None if task == "default" else int(task.split(":")[1])
         return SimpleNamespace(task=task, task_seed=seed, env_seed=env_seed, success=success,
-                               cost=cost)  # fmt: skip
+                               cost=cost, decision_time=decision_time)  # fmt: skip
 
     records = {
-        "planner": [rec("seed:1", 100.0), rec("seed:1", 110.0), rec("seed:2", 90.0),
-                    rec("seed:3", 50.0, success=False), rec("default", 1.0)],
-        "agent": [rec("seed:1", 102.0), rec("seed:2", 99.0), rec("seed:3", 60.0),
-                  rec("seed:4", 10.0), rec("default", 2.0)],
-        "other": [rec("seed:1", 1.0, env_seed=7)],
+        "planner": [rec("seed:1", 100.0, decision_time=8.0), rec("seed:1", 110.0),
+                    rec("seed:2", 90.0), rec("seed:3", 50.0, success=False, decision_time=3.0),
+                    rec("default", 1.0, decision_time=100.0)],
+        "agent": [rec("seed:1", 102.0, decision_time=0.1), rec("seed:2", 99.0, decision_time=0.2),
+                  rec("seed:3", 60.0, decision_time=0.3), rec("seed:4", 10.0, decision_time=0.2),
+                  rec("default", 2.0, decision_time=50.0)],
+        "other": [rec("seed:1", 1.0, env_seed=7, decision_time=0.0)],
     }  # fmt: skip
     cfg = {"versus": ["planner"], "policies": [{"name": n} for n in records]}
     rows = versus_rows(cfg, records)["planner"]
@@ -433,7 +435,12 @@ def test_versus_pairs_each_episode_with_the_others_on_its_task_and_env_seed(tmp_
     assert agent["cost"] == pytest.approx((102 + 102 + 99) / 3)
     assert agent["other_cost"] == pytest.approx(100.0)
     assert agent["ratio"] == pytest.approx(101.0 / 100.0)
-    assert rows["other"] == {"pairs": 0, "cost": None, "other_cost": None, "ratio": None}
+    # decision times over every task-set episode, failures included, the default task not
+    assert agent["decision"] == pytest.approx(0.2)
+    assert agent["other_decision"] == pytest.approx((8 + 1 + 1 + 3) / 4)
+    assert agent["speedup"] == pytest.approx(3.25 / 0.2)
+    assert rows["other"] == {"pairs": 0, "cost": None, "other_cost": None, "ratio": None,
+                             "decision": 0.0, "other_decision": 3.25, "speedup": None}  # fmt: skip
     config = tmp_path / "c.yaml"
     config.write_text("env: WholeArmGrasp-v0\npolicies:\n  - {kind: fixed}\nversus: [planner]\n")
     with pytest.raises(ValueError, match="versus must be a list of policy names"):
