@@ -7,7 +7,8 @@
 # clone_agent.yaml), with the ensemble's branch and bound over its 2, 3 and 5 most probable
 # actions per decision at more budgets: how the agent's cost against the re-planner's falls as
 # its decision time grows, beside the segments each search solved (the decision time is about
-# the segments times the time of one segment solve, so a budget in time is one in segments).
+# the segments times the time of one segment solve, so a budget in time is one in segments),
+# up to the plans they are cloned from (the encoding bound: 3000 segments over all actions).
 # The issue's target is a cost within 5 % of the re-planner's at a hundredth of its decision
 # time. The figure: task 26, the held-out task that carries most of the agents' excess cost in
 # closed_loop_damped, the encoding bound (the agents' teacher, 5 time bins) against the
@@ -25,6 +26,7 @@ sections:
     policies:
       - {name: fixed-4, kind: fixed, params: {n_segments: 4}, env_kwargs: {feedback: open}}
       - {name: receding-10-fallback, kind: receding, params: {it_max: 10, seed: 0}, env_kwargs: {feedback: fallback}}
+      - {name: encoding bound, kind: exhaustive, params: {fractions: [1.0, 0.75, 0.5, 0.25, 0.0], null_levels: [-1.0, 0.0, 1.0], max_evaluations: 3000}, env_kwargs: {feedback: open}}
       - {name: model ensemble + lookahead 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10}, env_kwargs: {feedback: open}}
       - {name: model ensemble + branch and bound 60 top 2, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 2, first_found: false}, env_kwargs: {feedback: open}}
@@ -55,6 +57,7 @@ quick:
       env_seeds: [1]
       kind_params:
         receding: {it_max: 1}
+        exhaustive: {max_evaluations: 40}
   figure:
     open: {params: {max_evaluations: 40}}
     closed: {params: {it_max: 1}}
