@@ -728,10 +728,10 @@ def test_the_damped_closed_loop_runs_the_damping_the_train_split_picks():
 
 
 def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loop():
-    """closed_loop_budget.yaml runs closed_loop_damped.yaml's env, executor, draws, re-planner, teacher and
-    agent runs; its agents differ from the damped study's only in their search's budget, beam and
-    bound, every search budget is distinct within a beam, and its figure's draw is one of its
-    episodes (task 26's first mismatch seed)."""
+    """closed_loop_budget.yaml runs closed_loop_damped.yaml's env, executor, draws, re-planner,
+    teacher and agent runs; its agents differ from the damped study's only in their search's
+    budget, beam and bound, every search budget is distinct within a beam, and its figure's draw
+    is one of its episodes (task 26's first mismatch seed)."""
     from experiments import CONFIG_DIR
     from experiments.benchmark import GUIDED_OPTIONS
     from experiments.closed_loop import load_closed_loop_config
