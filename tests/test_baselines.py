@@ -411,7 +411,7 @@ def test_versus_pairs_each_episode_with_the_others_on_its_task_and_env_seed(tmp_
     the other's seeds a pair; the default task and failures make no pair; bad names refused."""
     from types import SimpleNamespace
 
-    from experiments.benchmark import versus_rows
+    from experiments.benchmark import versus_markdown, versus_rows
 
     def rec(task, cost, success=True, env_seed=None, decision_time=1.0):
         seed = None if task == "default" else int(task.split(":")[1])
@@ -441,6 +441,9 @@ def test_versus_pairs_each_episode_with_the_others_on_its_task_and_env_seed(tmp_
     assert agent["speedup"] == pytest.approx(3.25 / 0.2)
     assert rows["other"] == {"pairs": 0, "cost": None, "other_cost": None, "ratio": None,
                              "decision": 0.0, "other_decision": 3.25, "speedup": None}  # fmt: skip
+    table = versus_markdown({"planner": rows}, "4 tasks")
+    assert "| agent | 3 | 101.00 | 100.00 | 1.010 | 0.200 | 3.250 | 16.2 |" in table
+    assert "| other | 0 | - | - | - | 0.000 | 3.250 | - |" in table
     config = tmp_path / "c.yaml"
     config.write_text("env: WholeArmGrasp-v0\npolicies:\n  - {kind: fixed}\nversus: [planner]\n")
     with pytest.raises(ValueError, match="versus must be a list of policy names"):
