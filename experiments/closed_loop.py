@@ -5,10 +5,11 @@
 The config (``experiments/configs/closed_loop.yaml``) has ``sections``, each a benchmark config
 (:func:`experiments.benchmark.normalize_config`: ``env``, ``env_kwargs``, ``task_seeds``,
 ``env_seeds``, ``policies`` with per-entry ``env_kwargs``) plus a ``title``, run through the
-benchmark's own loop (:func:`experiments.benchmark.evaluate_entries`, the one harness), and a
-``figure``. A config may name a ``base`` config (a path relative to it) that it is deep-merged
-over, so that a smaller run (``closed_loop_small.yaml``) states only what it changes; the
-projected time of the base's full run is then reported from the measured time per episode.
+benchmark's own loop (:func:`experiments.benchmark.evaluate_entries`, the one harness), a
+``figure`` and optionally ``targets``. A config may name a ``base`` config (a path relative to
+it) that it is deep-merged over, so that a smaller run (``closed_loop_small.yaml``) states only
+what it changes; the projected time of the base's full run is then reported from the measured
+time per episode.
 Writes into ``--out``:
 
 * ``table.md``: per section, policy and task set: success, executed cost (eq. 31) over the
@@ -22,7 +23,11 @@ Writes into ``--out``:
   and the run's metadata; ``records_{section}.csv``: one row per episode;
 * ``trajectories.png``: planned against executed object trajectories of the ``figure``'s two
   runs (``open`` and ``closed``, each labelled with the feedback it ran with) under the same
-  mismatch draw.
+  mismatch draw;
+* ``versus_{section}.png``, with the config's optional ``targets`` (``cost_ratio``,
+  ``times_faster``, ``success``): per section with ``versus``, each policy's cost ratio
+  against how many times faster it decides than each ``versus`` policy, the targets' region
+  drawn (:func:`experiments.figures.plot_versus_targets`).
 
 Bad arguments print one line and exit with status 2.
 """
@@ -43,7 +48,9 @@ __all__ = ["DEFAULT_CONFIG", "CONFIG_KEYS", "load_closed_loop_config", "run", "m
 DEFAULT_CONFIG = CONFIG_DIR / "closed_loop.yaml"
 
 #: Keys of a closed-loop config.
-CONFIG_KEYS = ("base", "sections", "figure")
+CONFIG_KEYS = ("base", "sections", "figure", "targets")
+#: Keys of its optional targets (drawn in the versus figures).
+TARGET_KEYS = ("cost_ratio", "times_faster", "success")
 #: Keys of its figure.
 FIGURE_KEYS = {"env", "task_seed", "env_seed", "open", "closed"}
 #: Keys of each of the figure's runs.
@@ -108,6 +115,22 @@ def load_closed_loop_config(path: str | Path = DEFAULT_CONFIG, quick: bool = Fal
         value = fig.get(key)
         if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
             raise UsageError(f"{where}: figure.{key} must be an integer or null, got {value!r}")
+    targets = cfg.get("targets")
+    if targets is not None:
+        if not isinstance(targets, dict) or set(targets) != set(TARGET_KEYS):
+            raise UsageError(
+                f"{where}: 'targets' must be a mapping of exactly {', '.join(TARGET_KEYS)}, got "
+                f"{targets!r}"
+            )
+        for key, value in targets.items():
+            bad = isinstance(value, bool) or not isinstance(value, (int, float))
+            if bad or not value > 0 or (key == "success" and value > 1):
+                raise UsageError(
+                    f"{where}: targets.{key} must be a number > 0"
+                    + (" and <= 1 (a success rate)" if key == "success" else "")
+                    + f", got {value!r}"
+                )
+        cfg["targets"] = {k: float(v) for k, v in targets.items()}
     return cfg
 
 
@@ -223,7 +246,7 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         "episodes (closed loop: at the measured state; open loop: at the model's own state).",
     ]
     for name, sec in cfg["sections"].items():
-        rows, _, pairs, versus = tables[name]
+        rows, _, pairs, versus, drawn = tables[name]
         lines += [
             "",
             f"## {sec['title']}",
@@ -267,6 +290,15 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
                     f"{_fmt(p['cost_closed'])} vs {_fmt(p['cost_open'])} ({change})"
                 )
         lines += versus_markdown(versus, sec["task_set"])
+        if drawn is not None:
+            t = cfg["targets"]
+            lines += [
+                "",
+                f"`{drawn.name}`: each policy's cost ratio against how many times faster it "
+                f"decides, with the targets (at least {t['times_faster']:g} times faster, a cost "
+                f"ratio of at most {t['cost_ratio']:g}; filled: a success of at least "
+                f"{t['success']:.0%} on the {sec['task_set']}).",
+            ]
         lines += ["", "Policies:", ""]
         lines += [f"- `{e['name']}`: {describe_entry(e)}" for e in sec["policies"]]
     f = cfg["figure"]
@@ -281,6 +313,28 @@ def _markdown(cfg: dict, tables: dict, meta: dict) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def _versus_figure(name: str, sec: dict, summary: dict, versus: dict, targets: dict, out: Path):
+    """Section ``name``'s cost ratios against its decision-time ratios to each ``versus``
+    policy, with the targets (``versus_{name}.png``); None when no policy has both ratios (no
+    ``versus``, or no episode both solve)."""
+    from experiments.figures import plot_versus_targets
+
+    columns = []
+    for other, against in versus.items():
+        points = [
+            {**v, "name": policy, "success": summary[policy][sec["task_set"]]["success_rate"]}
+            for policy, v in against.items()
+            if v["ratio"] is not None and v["speedup"] is not None
+        ]
+        if points:
+            columns.append((other, points))
+    if not columns:
+        return None
+    return plot_versus_targets(
+        columns, targets, out / f"versus_{name}.png", f"{sec['title']}: {sec['task_set']}"
+    )
 
 
 def _figure(fig: dict, out: Path) -> Path:
@@ -384,9 +438,13 @@ def run(
             )
         pairs = _pairs(sec, summary)
         versus = versus_rows(sec, records)
-        tables[name] = (rows, summary, pairs, versus)
+        drawn = None
+        if cfg.get("targets") is not None:
+            drawn = _versus_figure(name, sec, summary, versus, cfg["targets"], out)
+        tables[name] = (rows, summary, pairs, versus, drawn)
         sections[name] = {"title": sec["title"], "policies": summary, "closed_vs_open": pairs,
-                          "versus": versus}  # fmt: skip
+                          "versus": versus,
+                          "versus_figure": None if drawn is None else str(drawn)}  # fmt: skip
         if cfg["base_units"] is not None:
             per_episode = [
                 sum(r.episode_time for r in recs) / len(recs) for recs in records.values()

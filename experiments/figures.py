@@ -49,6 +49,7 @@ __all__ = [
     "episode_graph",
     "episode_figures",
     "plot_planned_vs_executed",
+    "plot_versus_targets",
 ]
 
 LINK_NAMES = ("f1l1", "f1l2", "f2l1", "f2l2")
@@ -607,6 +608,74 @@ def plot_planned_vs_executed(
         axes[0, col].legend(fontsize=8, loc="best")
         for ax in axes[:, col]:
             ax.grid(lw=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_versus_targets(
+    columns: Sequence[tuple[str, Sequence[dict]]],
+    targets: dict,
+    path: str | Path,
+    title: str | None = None,
+) -> Path:
+    """Each policy's cost ratio against how many times faster it decides than another policy,
+    with the targets' region, one panel per other policy.
+
+    Points are :func:`experiments.benchmark.versus_rows` rows: x the decision-time ratio
+    (``speedup``, log scale), y the executed-cost ratio over the episodes both solve; a filled
+    marker succeeds on at least ``targets["success"]`` of the task set, a hollow one does not.
+    The shaded region is the targets': at least ``times_faster`` times faster and a cost ratio
+    of at most ``cost_ratio``. Policies are numbered, the legend names them.
+
+    Args:
+        columns: ``(other, points)`` per panel; each point ``{name, speedup, ratio, success}``
+            (``success`` the policy's success rate on the task set; points without a ratio or a
+            speedup are left out).
+        targets: ``{cost_ratio, times_faster, success}``.
+        path: Output PNG.
+        title: Figure title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: for no panels or a panel with nothing to draw.
+    """
+    if not columns:
+        raise ValueError("plot_versus_targets needs at least one panel")
+    fig, axes = plt.subplots(1, len(columns), figsize=(11.5 * len(columns), 6.5), squeeze=False)
+    for ax, (other, points) in zip(axes[0], columns):
+        drawn = [p for p in points if p["ratio"] is not None and p["speedup"] is not None]
+        if not drawn:
+            raise ValueError(f"the panel against {other!r} has no point with a ratio and speedup")
+        xs = [p["speedup"] for p in drawn] + [targets["times_faster"]]
+        ys = [p["ratio"] for p in drawn] + [targets["cost_ratio"]]
+        x_hi, y_lo, y_hi = 2.0 * max(xs), min(ys) - 0.02, max(ys) + 0.02
+        ax.fill_between([targets["times_faster"], x_hi], y_lo, targets["cost_ratio"],
+                        color="tab:green", alpha=0.12, lw=0,
+                        label=f"targets: >= {targets['times_faster']:g}x faster, cost ratio "
+                              f"<= {targets['cost_ratio']:g}")  # fmt: skip
+        ax.axvline(targets["times_faster"], color="tab:green", ls="--", lw=1.0)
+        ax.axhline(targets["cost_ratio"], color="tab:green", ls="--", lw=1.0)
+        ax.axhline(1.0, color="0.5", ls=":", lw=1.0)
+        for n, p in enumerate(drawn, start=1):
+            met = p["success"] >= targets["success"]
+            ax.scatter(p["speedup"], p["ratio"], s=60, zorder=3, edgecolors="tab:blue",
+                       facecolors="tab:blue" if met else "none")  # fmt: skip
+            ax.annotate(str(n), (p["speedup"], p["ratio"]), xytext=(5, 4),
+                        textcoords="offset points", fontsize=8)  # fmt: skip
+            ax.scatter([], [], s=0, label=f"{n}: {p['name']} ({p['success']:.0%})")
+        ax.set_xscale("log")
+        ax.set_xlim(0.5 * min(xs), x_hi)
+        ax.set_ylim(y_lo, y_hi)
+        ax.set_xlabel(f"decision time: times below {other}'s")
+        ax.set_ylabel(f"executed cost / {other}'s (episodes both solve)")
+        ax.set_title(f"against {other}: filled = success >= {targets['success']:.0%}",
+                     fontsize=9)  # fmt: skip
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), handlelength=0)
+        ax.grid(lw=0.3, which="both")
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()

@@ -520,3 +520,37 @@ def test_the_smallest_singular_value_of_an_executed_segment_is_the_kernels_on_it
     got = smallest_singular_value(env.task, plan, own)
     assert got == pytest.approx(plan.smallest_singular_values[:, 0].min(), rel=1e-6)
     assert 0.01 < got < 1.0
+
+
+def test_the_versus_figure_draws_the_policies_with_both_ratios(tmp_path):
+    """``targets``: a section's versus figure draws each policy with a cost ratio and a speedup,
+    none without (no pair); nothing is drawn when no policy has both; bad targets refused."""
+    from experiments import CONFIG_DIR
+    from experiments.closed_loop import _versus_figure, load_closed_loop_config
+    from wag_gym.evaluation.config import UsageError
+
+    targets = {"cost_ratio": 1.05, "times_faster": 100.0, "success": 0.9}
+    sec = {"title": "t", "task_set": "2 tasks"}
+    summary = {p: {"2 tasks": {"success_rate": r}} for p, r in (("a", 1.0), ("b", 0.5))}
+    row = {"pairs": 3, "cost": 1.0, "other_cost": 1.0, "ratio": 1.02, "decision": 0.01,
+           "other_decision": 2.0, "speedup": 200.0}  # fmt: skip
+    none = {**row, "pairs": 0, "cost": None, "other_cost": None, "ratio": None}
+    path = _versus_figure("s", sec, summary, {"ref": {"a": row, "b": none}}, targets, tmp_path)
+    assert path == tmp_path / "versus_s.png"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert _versus_figure("t", sec, summary, {"ref": {"b": none}}, targets, tmp_path) is None
+    assert _versus_figure("u", sec, summary, {}, targets, tmp_path) is None
+    assert not (tmp_path / "versus_t.png").exists()
+    base = CONFIG_DIR / "closed_loop.yaml"
+    for bad, match in (
+        ({"cost_ratio": 1.05, "times_faster": 100}, "exactly cost_ratio, times_faster, success"),
+        ({**targets, "success": 1.5}, r"targets.success must be a number > 0 and <= 1"),
+        ({**targets, "times_faster": -1}, "targets.times_faster must be a number > 0, got -1"),
+        ({**targets, "cost_ratio": "x"}, "targets.cost_ratio must be a number > 0, got 'x'"),
+    ):
+        config = tmp_path / "c.yaml"
+        config.write_text(f"base: {base}\ntargets: {json.dumps(bad)}\n")
+        with pytest.raises(UsageError, match=match):
+            load_closed_loop_config(config)
+    config.write_text(f"base: {base}\ntargets: {json.dumps(targets)}\n")
+    assert load_closed_loop_config(config)["targets"] == targets

@@ -758,6 +758,7 @@ def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loo
         assert (key, params["lookahead"]) not in searches
         searches.add((key, params["lookahead"]))
     assert {s[0][0] for s in searches} == {2, 3, 5}
+    assert budget["targets"] == {"cost_ratio": 1.05, "times_faster": 100.0, "success": 0.9}
     fig = budget["figure"]
     assert fig["env"] == section["env"] and fig["task_seed"] in section["task_seeds"]
     assert fig["env_seed"] == section["env_seed_stride"] * (fig["task_seed"] + 1) + min(

@@ -42,6 +42,10 @@ sections:
     reference: receding-10-fallback
     versus: [receding-10-fallback]
 
+# issue 10's agent targets, drawn in versus_mismatch.png: within 5 % of the re-planner's cost, at
+# 100 times less decision time, with at least 90 % success on the held-out episodes
+targets: {cost_ratio: 1.05, times_faster: 100, success: 0.9}
+
 figure:
   env: WholeArmGraspDexterousMismatch-v0
   task_seed: 26
