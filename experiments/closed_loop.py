@@ -481,7 +481,7 @@ def parser() -> ArgumentParser:
     p = ArgumentParser(
         prog="python -m experiments.closed_loop",
         description="The closed loop under model-plant mismatch: open-loop replays against the "
-        "receding-horizon planner; writes table.md, summary.json, records and a figure.",
+        "receding-horizon planner; writes table.md, summary.json, records and figures.",
     )
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="closed-loop config (YAML)")
     p.add_argument("--out", default="results/closed_loop", help="output directory")
