@@ -631,8 +631,7 @@ def plot_versus_targets(
 
     Args:
         columns: ``(other, points)`` per panel; each point ``{name, speedup, ratio, success}``
-            (``success`` the policy's success rate on the task set; points without a ratio or a
-            speedup are left out).
+            (``success`` the policy's success rate on the task set), with a ratio and a speedup.
         targets: ``{cost_ratio, times_faster, success}``.
         path: Output PNG.
         title: Figure title.
@@ -646,10 +645,9 @@ def plot_versus_targets(
     if not columns:
         raise ValueError("plot_versus_targets needs at least one panel")
     fig, axes = plt.subplots(1, len(columns), figsize=(11.5 * len(columns), 6.5), squeeze=False)
-    for ax, (other, points) in zip(axes[0], columns):
-        drawn = [p for p in points if p["ratio"] is not None and p["speedup"] is not None]
+    for ax, (other, drawn) in zip(axes[0], columns):
         if not drawn:
-            raise ValueError(f"the panel against {other!r} has no point with a ratio and speedup")
+            raise ValueError(f"the panel against {other!r} has no point to draw")
         xs = [p["speedup"] for p in drawn] + [targets["times_faster"]]
         ys = [p["ratio"] for p in drawn] + [targets["cost_ratio"]]
         x_hi, y_lo, y_hi = 2.0 * max(xs), min(ys) - 0.02, max(ys) + 0.02
