@@ -736,6 +736,12 @@ class GuidedPolicy(_ReplayPolicy):
     of making it cheaper. The first plan is the first-found search's, so the result is never
     dearer than it.
 
+    With ``order="discrepancy"``, the search walks the agent's actions by limited discrepancy
+    search (:func:`~baselines.search.decision_search`'s ``order``): the agent's own plan, then
+    the plans that depart from its first choice at one decision, then at two, ... so that a
+    small budget reaches plans the agent nearly chose anywhere along the episode, instead of
+    spending itself under the agent's first action.
+
     With ``replan``, the search runs again at every decision, from the env's current state, and
     only the first action of its plan is taken: receding horizon. In closed loop
     (``feedback="closed"`` or ``"fallback"``) that state is the one PyBullet measured, so each
@@ -761,6 +767,7 @@ class GuidedPolicy(_ReplayPolicy):
         replan: Search again from the current state at every decision (receding horizon).
         improve: With ``first_found`` False, segments solved after the first plan in search
             of a cheaper one, >= 0 (None: up to ``max_evaluations``).
+        order: ``"depth"`` (depth first) or ``"discrepancy"`` (limited discrepancy search).
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
@@ -777,7 +784,10 @@ class GuidedPolicy(_ReplayPolicy):
         top_k: int | None = None,
         replan: bool = False,
         improve: int | None = None,
+        order: str = "depth",
     ) -> None:
+        from baselines.search import SEARCH_ORDERS
+
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
             raise ValueError(
@@ -805,11 +815,15 @@ class GuidedPolicy(_ReplayPolicy):
                 f"first_found=False, got improve={improve!r} with first_found=True"
             )
         self.improve = None if improve is None else _check_int("improve", improve, 0)
+        if order not in SEARCH_ORDERS:
+            raise ValueError(f"order must be one of {SEARCH_ORDERS}, got {order!r}")
+        self.order = order
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
         beam = "" if self.top_k is None else f" (top {self.top_k})"
         beam += ", re-planned" if self.replan else ""
         beam += f", improving {self.improve}" if self.improve is not None else ""
+        beam += ", discrepancy order" if self.order == "discrepancy" else ""
         self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}{beam}"
         self.result = None
         self.results: list = []
@@ -826,6 +840,7 @@ class GuidedPolicy(_ReplayPolicy):
                 ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin)[: self.top_k],
                 verify=rehearsal,
                 improve=self.improve,
+                order=self.order,
             )
         self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
         return result

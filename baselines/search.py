@@ -26,7 +26,9 @@ result is the optimum over the decisions on the grid (``first_found=False``) unl
 evaluation budget stops the search (``complete=False``). Ties keep the first found; the order is
 canonical mode index, then the switching time longest first, then the null levels as given. With
 ``ranking`` the children are a policy's actions in its own order instead (the agent with
-lookahead, :class:`baselines.policies.GuidedPolicy`).
+lookahead, :class:`baselines.policies.GuidedPolicy`). The tree is walked depth first, or with
+``order="discrepancy"`` by limited discrepancy search: the plans that depart least from the
+children's order first, which is where a small budget finds what a policy nearly chose.
 """
 
 from __future__ import annotations
@@ -42,9 +44,12 @@ from wag_gym.evaluation.policy import NativeAction, native_action
 from wag_gym.modes import ContactMode, decode_mode, mode_index
 
 __all__ = [
-    "DecisionPlan", "Rehearsal", "check_fractions", "decision_search", "decision_planner",
-    "redundant",
+    "DecisionPlan", "Rehearsal", "SEARCH_ORDERS", "check_fractions", "decision_search",
+    "decision_planner", "redundant",
 ]  # fmt: skip
+
+#: How :func:`decision_search` walks its tree: depth first, or limited discrepancy search.
+SEARCH_ORDERS = ("depth", "discrepancy")
 
 
 @dataclass
@@ -238,6 +243,7 @@ def decision_search(
     verify: Callable[[list[NativeAction]], bool] | None = None,
     ranking: Callable[[object], list[NativeAction]] | None = None,
     improve: int | None = None,
+    order: str = "depth",
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -277,13 +283,25 @@ def decision_search(
             decision state are ``ranking(env)``'s native actions in its order (a policy's
             actions, most probable first: :class:`baselines.policies.GuidedPolicy`), those of
             modes the env does not admit dropped; the search is then over the ranker's actions.
+        order: How the tree is walked. ``"depth"``: depth first, each child's subtree before
+            the next child. ``"discrepancy"``: limited discrepancy search (Harvey and Ginsberg,
+            1995), in passes: a child's rank among its siblings (0 for the first) is its
+            discrepancy, and pass ``d`` walks the paths whose discrepancies sum to at most
+            ``d``, for d = 0, 1, 2, ... until a pass is not limited by ``d``. Pass 0 is the
+            first child all the way down (with a ranking, the policy's own plan); the budget
+            then goes to the plans that leave the ranking's first choice least, wherever in
+            the tree, instead of into the first child's subtree. Each child is solved once
+            (later passes reuse it) and counts once against ``max_evaluations``; unbounded, the
+            result is the depth-first one's cost. The hooks hear each state at its first
+            expansion (``on_state``) and each child when it is solved (``on_children``, per
+            visit of its parent).
 
     Returns:
         The :class:`DecisionPlan`.
 
     Raises:
         ValueError: for a grid that does not divide ``t_goal``, a null level outside [-1, 1],
-            a budget < 1 or an ``improve`` < 0.
+            a budget < 1, an ``improve`` < 0 or an unknown ``order``.
     """
     start = time.perf_counter()
     env = getattr(env, "unwrapped", env)
@@ -304,6 +322,8 @@ def decision_search(
         isinstance(improve, bool) or not isinstance(improve, int) or improve < 0
     ):
         raise ValueError(f"improve must be an integer >= 0 or None, got {improve!r}")
+    if order not in SEARCH_ORDERS:
+        raise ValueError(f"order must be one of {SEARCH_ORDERS}, got {order!r}")
     if not env.redundancy:
         levels = [0.0]
     twin = env.planning_copy()
@@ -339,7 +359,36 @@ def decision_search(
                     else:
                         yield mode, native_action(twin, mode, t_next, level), level, t_next
 
+    def exhausted() -> bool:
+        return stats["limit"] is not None and stats["evals"] >= stats["limit"]
+
+    def solve(mode, action, t0: float, t_end, evaluated: list) -> tuple[bool, bool]:
+        """Step one child from the twin's current state: ``(feasible, terminated)``."""
+        stats["evals"] += 1
+        _, _, terminated, _, info = twin.step(action)
+        evaluated.append((action, info))
+        if info["failure_code"] and observer is not None:
+            if t_end is None:
+                t_end = info["switch_time"]
+            observer(str(mode), t0, twin.t if t_end == "now" else t_end, info)
+        return not info["failure_code"], terminated
+
+    def reach(step: list, cost: float) -> bool:
+        """A complete plan cheaper than the best: kept unless ``verify`` rejects it."""
+        nonlocal stopped
+        if verify is not None and not verify([p[0] for p in step]):
+            stats["rejected"] += 1
+            return False
+        if best["path"] is None and improve is not None:
+            limit = stats["evals"] + improve
+            stats["limit"] = limit if max_evaluations is None else min(limit, max_evaluations)
+        best["cost"], best["path"] = cost, step
+        if first_found:
+            stopped = True
+        return True
+
     def expand(path: list) -> None:
+        """Depth first: every child of the current state, each subtree before the next child."""
         nonlocal stopped
         state = twin.snapshot()
         t0 = twin.t
@@ -347,45 +396,87 @@ def decision_search(
             on_state(twin)
         evaluated: list = []
         try:
-            solve_children(path, state, t0, evaluated)
+            for mode, action, level, t_end in list(children()):
+                if exhausted():
+                    stopped = True
+                    return
+                feasible, terminated = solve(mode, action, t0, t_end, evaluated)
+                if feasible and twin.episode_cost < best["cost"]:
+                    step = [*path, (action, str(mode), t0, level, twin.continuing)]
+                    if terminated:
+                        reach(step, twin.episode_cost)
+                    else:
+                        expand(step)
+                twin.restore(state)
+                if stopped:
+                    return
         finally:
             if on_children is not None and evaluated:
                 on_children(twin, evaluated)
 
-    def solve_children(path: list, state: dict, t0: float, evaluated: list) -> None:
-        nonlocal stopped
-        for mode, action, level, t_end in list(children()):
-            if stats["limit"] is not None and stats["evals"] >= stats["limit"]:
-                stopped = True
-                return
-            stats["evals"] += 1
-            _, _, terminated, _, info = twin.step(action)
-            evaluated.append((action, info))
-            if info["failure_code"]:
-                if observer is not None:
-                    if t_end is None:
-                        t_end = info["switch_time"]
-                    observer(str(mode), t0, twin.t if t_end == "now" else t_end, info)
-            elif twin.episode_cost < best["cost"]:
-                step = [*path, (action, str(mode), t0, level, twin.continuing)]
-                if not terminated:
-                    expand(step)
-                elif verify is not None and not verify([p[0] for p in step]):
-                    stats["rejected"] += 1
-                else:
-                    if best["path"] is None and improve is not None:
-                        limit = stats["evals"] + improve
-                        stats["limit"] = (
-                            limit if max_evaluations is None else min(limit, max_evaluations)
-                        )
-                    best["cost"], best["path"] = twin.episode_cost, step
-                    if first_found:
-                        stopped = True
-            twin.restore(state)
-            if stopped:
-                return
+    # discrepancy order: decision states by their key (the ranks of the children that lead
+    # there) with snapshot, time and children; solved children by key as [cost (None:
+    # infeasible or rejected), terminated, continuing]
+    nodes: dict[tuple, dict] = {}
+    solved: dict[tuple, list] = {}
+    limited = False
 
-    expand([])
+    def visit(key: tuple, path: list, allowance: int) -> None:
+        """Discrepancy order: the children of state ``key`` whose ranks sum, along the path from
+        the root, to at most the pass's allowance (``allowance`` is what is left of it)."""
+        nonlocal stopped, limited
+        node = nodes[key]
+        twin.restore(node["state"])
+        if node["children"] is None:
+            if on_state is not None:
+                on_state(twin)
+            node["children"] = list(children())
+        evaluated: list = []
+        try:
+            for rank, (mode, action, level, t_end) in enumerate(node["children"]):
+                if rank > allowance:
+                    limited = True
+                    return
+                child = (*key, rank)
+                if child not in solved:
+                    if exhausted():
+                        stopped = True
+                        return
+                    twin.restore(node["state"])
+                    feasible, terminated = solve(mode, action, node["t"], t_end, evaluated)
+                    cost = twin.episode_cost if feasible else None
+                    solved[child] = [cost, terminated, twin.continuing]
+                    if feasible and not terminated:
+                        nodes[child] = {"state": twin.snapshot(), "t": twin.t, "children": None}
+                    elif feasible and cost < best["cost"]:
+                        step = [*path, (action, str(mode), node["t"], level, twin.continuing)]
+                        if not reach(step, cost):
+                            solved[child][0] = None  # rejected once is rejected for good
+                        if stopped:
+                            return
+                cost, terminated, touched = solved[child]
+                if cost is None or terminated or cost >= best["cost"]:
+                    continue
+                visit(child, [*path, (action, str(mode), node["t"], level, touched)],
+                      allowance - rank)  # fmt: skip
+                if stopped:
+                    return
+        finally:
+            if on_children is not None and evaluated:
+                twin.restore(node["state"])
+                on_children(twin, evaluated)
+
+    if order == "depth":
+        expand([])
+    else:
+        nodes[()] = {"state": twin.snapshot(), "t": twin.t, "children": None}
+        allowance = 0
+        while True:  # passes of a growing allowance, until one is not limited by it
+            limited = False
+            visit((), [], allowance)
+            if stopped or not limited:
+                break
+            allowance += 1
     if best["path"]:
         plan = _plan_of(best["path"], best["cost"], stats)
     else:

@@ -53,6 +53,7 @@ import sys
 import time
 from pathlib import Path
 
+from baselines.search import SEARCH_ORDERS
 from experiments import CONFIG_DIR
 from experiments.sweep import add_backend_arguments, backend_from_args
 from wag_gym.cli import ArgumentParser
@@ -80,11 +81,13 @@ __all__ = [
 DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
 
 #: Options of an ``agent`` entry beside its ``lookahead``: the keyword arguments of
-#: :class:`baselines.policies.GuidedPolicy` (``top_k`` and ``improve`` integers, the others true
-#: or false).
-GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found", "improve")
+#: :class:`baselines.policies.GuidedPolicy` (``top_k`` and ``improve`` integers, ``order`` a
+#: name of :data:`baselines.search.SEARCH_ORDERS`, the others true or false).
+GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found", "improve", "order")
 #: The integer options of :data:`GUIDED_OPTIONS` and their least values.
 _GUIDED_COUNTS = {"top_k": 1, "improve": 0}
+#: The options of :data:`GUIDED_OPTIONS` that name one of a few choices.
+_GUIDED_CHOICES = {"order": SEARCH_ORDERS}
 
 #: Keys of a benchmark config.
 CONFIG_KEYS = (
@@ -269,6 +272,12 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
             for key, value in options.items():
                 if lookahead is None:
                     raise UsageError(f"{where}: {key} of {name!r} needs a lookahead")
+                choices = _GUIDED_CHOICES.get(key)
+                if choices is not None and value not in choices:
+                    raise UsageError(
+                        f"{where}: {key} of {name!r} must be one of {', '.join(choices)}, got "
+                        f"{value!r}"
+                    )
                 least = _GUIDED_COUNTS.get(key)
                 if least is not None and (
                     isinstance(value, bool) or not isinstance(value, int) or value < least
@@ -276,7 +285,7 @@ def normalize_config(cfg: dict, where: str, pretrained_dir: str | Path | None = 
                     raise UsageError(
                         f"{where}: {key} of {name!r} must be an integer >= {least}, got {value!r}"
                     )
-                if least is None and not isinstance(value, bool):
+                if least is None and choices is None and not isinstance(value, bool):
                     raise UsageError(
                         f"{where}: {key} of {name!r} must be true or false, got {value!r}"
                     )
@@ -693,6 +702,8 @@ def describe_entry(entry: dict) -> str:
                 text += ", the cheapest plan found within it (branch and bound)"
             if entry["params"].get("improve") is not None:
                 text += f", at most {entry['params']['improve']} of them after the first plan"
+            if entry["params"].get("order") == "discrepancy":
+                text += ", walked by limited discrepancy search"
             if entry["params"].get("replan"):
                 text += ", searched again from the current state at every decision"
     else:

@@ -154,6 +154,27 @@ def test_improve_bounds_the_branch_and_bound_after_the_beams_first_plan(shipped)
     assert record.success and some.result.cost <= first.result.cost
 
 
+def test_the_discrepancy_order_spends_a_small_budget_off_the_agents_first_subtree(shipped):
+    """Held-out task 8, the top-3 branch and bound of 20 segments: depth first spends them under
+    the agent's first choices and keeps a plan of 90.42; the discrepancy order tries the plans
+    that leave the agent's choice at one decision, then two, and keeps one of 88.09. Both
+    solve the whole budget, and the cheaper plan's actions are all among the agent's top 3."""
+    depth = GuidedPolicy(shipped, max_evaluations=20, top_k=3, first_found=False)
+    lds = GuidedPolicy(shipped, max_evaluations=20, top_k=3, first_found=False, order="discrepancy")
+    (d,) = evaluate(depth, ENV, [8], physics="model")
+    (r,) = evaluate(lds, ENV, [8], physics="model")
+    assert d.success and r.success and depth.n_evaluations == lds.n_evaluations == 20
+    assert lds.name.endswith("(top 3), discrepancy order")
+    assert lds.result.cost == pytest.approx(88.09, abs=0.01)
+    assert depth.result.cost == pytest.approx(90.42, abs=0.01)
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 8})
+    for action in lds.result.actions:
+        assert any(_same(action, a) for a in shipped.action_ranking(obs, env)[:3])
+        obs, _, terminated, _, info = env.step(action)
+    assert terminated and info["is_success"] and env.episode_cost == lds.result.cost
+
+
 def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_agent):
     """Two copies of one agent rank as the agent; two agents rank every allowed action by the
     mean of their masked probabilities, where their own second choices differ (task 48); the
@@ -277,6 +298,8 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, improve=5)
     with pytest.raises(ValueError, match="improve must be an integer >= 0, got -1"):
         GuidedPolicy(shipped, first_found=False, improve=-1)
+    with pytest.raises(ValueError, match="order must be one of .*, got 'best'"):
+        GuidedPolicy(shipped, order="best")
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -307,6 +330,11 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
     (e,) = load_benchmark_config(config)["policies"]
     assert _policy(e, None).top_k == 3
     assert describe_entry(e).endswith("model segments, the agent's top 3 actions per decision")
+    lds = "lookahead: 30, order: discrepancy"
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {lds}}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    assert _policy(e, None).order == "discrepancy"
+    assert describe_entry(e).endswith("segments, walked by limited discrepancy search")
     for bad, message in (("lookahead: 30, top_k: 0", "top_k of 'guided' must be an integer"),
                          ("top_k: 3", "top_k of 'guided' needs a lookahead")):  # fmt: skip
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
@@ -354,6 +382,8 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
         ("rehearse: true", "rehearse of 'guided' needs a lookahead"),
         ("lookahead: 30, replan: 2", "replan of 'guided' must be true or false"),
         ("lookahead: 30, rehearse: true, replan: true", "both rehearse and replan"),
+        ("lookahead: 30, order: best", "order of 'guided' must be one of depth, discrepancy, got"),
+        ("lookahead: 30, order: true", "order of 'guided' must be one of depth, discrepancy, got"),
     ):
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
         with pytest.raises(ValueError, match=message):

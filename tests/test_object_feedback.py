@@ -767,3 +767,33 @@ def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loo
     for key in ("open", "closed"):
         settings = fig[key]["env_kwargs"]["execution_settings"]
         assert settings == section["env_kwargs"]["execution_settings"]
+
+
+def test_the_discrepancy_study_is_the_budget_study_with_its_agents_search_order():
+    """closed_loop_discrepancy.yaml is closed_loop_budget.yaml (its base) but for its agents:
+    the depth-first searches of 60 segments again, by the same entries, and the same ensemble's
+    branch and bound walked by limited discrepancy search at distinct budgets and beams."""
+    from experiments import CONFIG_DIR
+    from experiments.closed_loop import load_closed_loop_config
+
+    budget = load_closed_loop_config(CONFIG_DIR / "closed_loop_budget.yaml")
+    study = load_closed_loop_config(CONFIG_DIR / "closed_loop_discrepancy.yaml")
+    assert study["base"] == budget["path"]
+    assert (study["targets"], study["figure"]) == (budget["targets"], budget["figure"])
+    section, base = study["sections"]["mismatch"], budget["sections"]["mismatch"]
+    for key in ("env", "physics", "env_kwargs", "task_seeds", "env_seeds", "env_seed_stride",
+                "reference", "versus"):  # fmt: skip
+        assert section[key] == base[key], key
+    by_name = {e["name"]: e for e in base["policies"]}
+    runs = by_name["model ensemble + branch and bound 60 top 3"]["params"]["run"]
+    searches = set()
+    for entry in section["policies"]:
+        params = entry["params"]
+        if params.get("order") != "discrepancy":
+            assert entry == by_name[entry["name"]]
+            continue
+        assert params["run"] == runs and params["first_found"] is False
+        assert entry["env_kwargs"] == {"feedback": "open"}
+        assert (params["lookahead"], params["top_k"]) not in searches
+        searches.add((params["lookahead"], params["top_k"]))
+    assert len(searches) >= 5

@@ -211,6 +211,45 @@ def test_on_children_reports_every_solved_child_once_from_its_own_state():
     assert all((t, o.tobytes()) in states for t, o, _ in reported)
 
 
+def test_the_discrepancy_order_unbounded_is_the_depth_first_optimum():
+    """Limited discrepancy search walks the same tree: with no budget it ends complete at the
+    same cost, and its plan replays on the env to that cost."""
+    env = _model()
+    depth = decision_search(env, grid=0.5)
+    lds = decision_search(env, grid=0.5, order="discrepancy")
+    assert lds.found and lds.complete and lds.cost == pytest.approx(depth.cost, rel=1e-12)
+    env.reset(seed=0)
+    for action in lds.actions:
+        _, _, term, _, info = env.step(action)
+    assert term and info["is_success"] and env.episode_cost == lds.cost
+
+
+def test_the_discrepancy_order_solves_each_child_once_and_rejects_a_plan_once():
+    """With a verify that rejects every plan nothing bounds either walk: both solve the whole
+    tree, so the passes that revisit it solve no child twice and verify no plan twice."""
+    env = _model()
+    depth = decision_search(env, grid=0.5, verify=lambda actions: False)
+    lds = decision_search(env, grid=0.5, verify=lambda actions: False, order="discrepancy")
+    assert not depth.found and not lds.found and lds.complete
+    assert lds.n_evaluations == depth.n_evaluations == 44
+    assert lds.n_rejected == depth.n_rejected == 14
+
+
+def test_the_discrepancy_orders_first_pass_is_the_first_child_all_the_way_down():
+    """Pass 0 follows the first child of every state: the first plan found is the all-rolling
+    plan of the canonical order's first children (one segment to t_goal), in one solve; with a
+    budget the hook hears every solved child once."""
+    env = _model()
+    first = decision_search(env, grid=0.5, first_found=True, order="discrepancy")
+    assert first.found and first.n_evaluations == 1 and first.modes == ["-R-R"]
+    reported = []
+    cut = decision_search(
+        env, grid=0.5, max_evaluations=20, order="discrepancy",
+        on_children=lambda twin, evaluated: reported.extend(evaluated),
+    )  # fmt: skip
+    assert cut.n_evaluations == len(reported) == 20 and not cut.complete
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
@@ -221,6 +260,7 @@ def test_on_children_reports_every_solved_child_once_from_its_own_state():
         ({"max_evaluations": 0}, "max_evaluations must be a positive integer, got 0"),
         ({"improve": -1}, "improve must be an integer >= 0 or None, got -1"),
         ({"improve": 2.5}, "improve must be an integer >= 0 or None, got 2.5"),
+        ({"order": "breadth"}, "order must be one of \\('depth', 'discrepancy'\\), got 'breadth'"),
     ],
 )
 def test_bad_arguments_raise_clear_errors(kwargs, match):
