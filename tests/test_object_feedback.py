@@ -794,6 +794,7 @@ def test_the_discrepancy_study_is_the_budget_study_with_its_agents_search_order(
             continue
         assert params["run"] == runs and params["first_found"] is False
         assert entry["env_kwargs"] == {"feedback": "open"}
-        assert (params["lookahead"], params["top_k"]) not in searches
-        searches.add((params["lookahead"], params["top_k"]))
+        search = (params["lookahead"], params["top_k"], params.get("improve"))
+        assert search not in searches
+        searches.add(search)
     assert len(searches) >= 5

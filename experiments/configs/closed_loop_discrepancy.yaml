@@ -11,8 +11,10 @@
 # before the long one), because depth first spends its budget under the agent's first action.
 # Limited discrepancy search (baselines.search.decision_search, order: discrepancy) spends it
 # on the plans that depart least from the agent's choices, wherever in the episode. Its budgets
-# here run from 20 to 120 segments; the depth-first searches of 60 segments are run again on
-# the same host, so that both orders' decision times are measured together.
+# here run from 20 to 120 segments, and at 60 with the improvement after the first plan bounded
+# to 10 segments (improve: 10; the discrepancy order spends them on the plans one departure
+# from the first); the depth-first searches of 60 segments are run again on the same host, so
+# that both orders' decision times are measured together.
 
 base: closed_loop_budget.yaml
 
@@ -30,3 +32,5 @@ sections:
       - {name: model ensemble + discrepancy bound 60 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, order: discrepancy}, env_kwargs: {feedback: open}}
       - {name: model ensemble + discrepancy bound 120 top 3, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 120, top_k: 3, first_found: false, order: discrepancy}, env_kwargs: {feedback: open}}
       - {name: model ensemble + discrepancy bound 60 top 5, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 5, first_found: false, order: discrepancy}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + discrepancy bound 60 top 3 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 3, first_found: false, improve: 10, order: discrepancy}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + discrepancy bound 60 top 5 improving 10, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 60, top_k: 5, first_found: false, improve: 10, order: discrepancy}, env_kwargs: {feedback: open}}
