@@ -738,9 +738,9 @@ class GuidedPolicy(_ReplayPolicy):
 
     With ``order="discrepancy"``, the search walks the agent's actions by limited discrepancy
     search (:func:`~baselines.search.decision_search`'s ``order``): the agent's own plan, then
-    the plans that depart from its first choice at one decision, then at two, ... so that a
-    small budget reaches plans the agent nearly chose anywhere along the episode, instead of
-    spending itself under the agent's first action.
+    the plans whose actions' ranks sum to one (its second choice at one decision), then to two,
+    ... so that a small budget reaches plans the agent nearly chose anywhere along the episode,
+    instead of spending itself under the agent's first action.
 
     With ``replan``, the search runs again at every decision, from the env's current state, and
     only the first action of its plan is taken: receding horizon. In closed loop
