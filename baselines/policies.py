@@ -786,7 +786,7 @@ class GuidedPolicy(_ReplayPolicy):
         improve: int | None = None,
         order: str = "depth",
     ) -> None:
-        from baselines.search import SEARCH_ORDERS
+        from baselines.search import check_order
 
         super().__init__()
         if not callable(getattr(agent, "action_ranking", None)):
@@ -815,9 +815,7 @@ class GuidedPolicy(_ReplayPolicy):
                 f"first_found=False, got improve={improve!r} with first_found=True"
             )
         self.improve = None if improve is None else _check_int("improve", improve, 0)
-        if order not in SEARCH_ORDERS:
-            raise ValueError(f"order must be one of {SEARCH_ORDERS}, got {order!r}")
-        self.order = order
+        self.order = check_order(order)
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
         beam = "" if self.top_k is None else f" (top {self.top_k})"

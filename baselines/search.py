@@ -44,8 +44,8 @@ from wag_gym.evaluation.policy import NativeAction, native_action
 from wag_gym.modes import ContactMode, decode_mode, mode_index
 
 __all__ = [
-    "DecisionPlan", "Rehearsal", "SEARCH_ORDERS", "check_fractions", "decision_search",
-    "decision_planner", "redundant",
+    "DecisionPlan", "Rehearsal", "SEARCH_ORDERS", "check_fractions", "check_order",
+    "decision_search", "decision_planner", "redundant",
 ]  # fmt: skip
 
 #: How :func:`decision_search` walks its tree: depth first, or limited discrepancy search.
@@ -176,6 +176,17 @@ def check_fractions(fractions) -> list[float] | None:
             f"{fractions!r}"
         )
     return [float(u) for u in values]
+
+
+def check_order(order) -> str:
+    """:func:`decision_search`'s ``order``: one of :data:`SEARCH_ORDERS`.
+
+    Raises:
+        ValueError: naming the bad value.
+    """
+    if not isinstance(order, str) or order not in SEARCH_ORDERS:
+        raise ValueError(f"order must be one of {SEARCH_ORDERS}, got {order!r}")
+    return order
 
 
 def _plan_of(path: list, cost: float, stats: dict) -> DecisionPlan:
@@ -322,8 +333,7 @@ def decision_search(
         isinstance(improve, bool) or not isinstance(improve, int) or improve < 0
     ):
         raise ValueError(f"improve must be an integer >= 0 or None, got {improve!r}")
-    if order not in SEARCH_ORDERS:
-        raise ValueError(f"order must be one of {SEARCH_ORDERS}, got {order!r}")
+    check_order(order)
     if not env.redundancy:
         levels = [0.0]
     twin = env.planning_copy()
