@@ -23,9 +23,18 @@ def _predict(model, obs, masks):
     return model.predict(obs, deterministic=True, action_masks=masks)[0]
 
 
+def _distribution_probs(model, obs, masks):
+    """The probabilities of sb3-contrib's own masked distribution at ``obs``."""
+    with torch.no_grad():
+        x, _ = model.policy.obs_to_tensor(obs)
+        return model.policy.get_distribution(x, action_masks=masks).distribution.probs.numpy()[0]
+
+
 @pytest.mark.parametrize("gain", [1.0, 300.0, 0.0])
 def test_forward_pass_equals_predict(model, gain):
-    """Untrained logits (near ties), decisive ones, and exact ties (all logits equal)."""
+    """Untrained logits (near ties), decisive ones, and exact ties (all logits equal): the same
+    mode as ``predict`` and, bit for bit, the probabilities of the policy's own masked
+    distribution (what a search ranks the actions by)."""
     policy = SB3Policy(model)
     assert policy._forward
     net = model.policy.action_net
@@ -43,6 +52,8 @@ def test_forward_pass_equals_predict(model, gain):
             masks[rng.integers(n)] = True
             got, want = policy._masked_mode(obs, masks), _predict(model, obs, masks)
             assert got == want and got.shape == want.shape and got.dtype == want.dtype
+            probs = policy._masked_probs(obs, masks)
+            assert np.array_equal(probs, _distribution_probs(model, obs, masks))
     finally:
         with torch.no_grad():
             for p, s in zip(net.parameters(), saved):

@@ -376,11 +376,12 @@ class SB3Policy:
         """The masked action probabilities of a MaskablePPO for one observation.
 
         The steps of ``MaskableActorCriticPolicy.predict``: the observation as a batch of one
-        (``obs_to_tensor``), ``get_distribution`` with the masks, with the distribution built
-        without argument validation.
+        (``obs_to_tensor``), the actor's logits, and the probabilities of
+        ``MaskableCategorical(logits, masks=masks)`` by the same tensor operations (normalise,
+        mask to -1e8, normalise again, softmax), without building the distribution objects:
+        the same numbers at a fraction of the time.
         """
         import torch
-        from sb3_contrib.common.maskable.distributions import MaskableCategorical
 
         policy = self.model.policy
         with torch.no_grad():
@@ -388,8 +389,11 @@ class SB3Policy:
             features = policy.extract_features(x, policy.pi_features_extractor)
             logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
             logits = logits.view(-1, policy.action_dist.action_dim)
-            dist = MaskableCategorical(logits=logits, masks=masks, validate_args=False)
-            return dist.probs.numpy()[0]
+            logits = logits - logits.logsumexp(dim=-1, keepdim=True)
+            keep = torch.as_tensor(masks, dtype=torch.bool).reshape(logits.shape)
+            logits = torch.where(keep, logits, torch.tensor(-1e8, dtype=logits.dtype))
+            logits = logits - logits.logsumexp(dim=-1, keepdim=True)
+            return torch.softmax(logits, dim=-1).numpy()[0]
 
 
 class AgentEnsemble:
