@@ -769,15 +769,17 @@ def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loo
         assert settings == section["env_kwargs"]["execution_settings"]
 
 
-def test_the_discrepancy_study_is_the_budget_study_with_its_agents_search_order():
-    """closed_loop_discrepancy.yaml is closed_loop_budget.yaml (its base) but for its agents:
-    the depth-first searches of 60 segments again, by the same entries, and the same ensemble's
-    branch and bound walked by limited discrepancy search at distinct budgets and beams."""
+@pytest.mark.parametrize("name", ["closed_loop_discrepancy.yaml", "closed_loop_small_budget.yaml"])
+def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(name):
+    """closed_loop_discrepancy.yaml and closed_loop_small_budget.yaml are closed_loop_budget.yaml
+    (their base) but for their agents: the base's entries again where they keep the depth-first
+    order, and the same ensemble's branch and bound walked by limited discrepancy search at
+    distinct budgets and beams."""
     from experiments import CONFIG_DIR
     from experiments.closed_loop import load_closed_loop_config
 
     budget = load_closed_loop_config(CONFIG_DIR / "closed_loop_budget.yaml")
-    study = load_closed_loop_config(CONFIG_DIR / "closed_loop_discrepancy.yaml")
+    study = load_closed_loop_config(CONFIG_DIR / name)
     assert study["base"] == budget["path"]
     assert (study["targets"], study["figure"]) == (budget["targets"], budget["figure"])
     section, base = study["sections"]["mismatch"], budget["sections"]["mismatch"]
