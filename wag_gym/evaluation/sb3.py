@@ -378,8 +378,8 @@ class SB3Policy:
         The steps of ``MaskableActorCriticPolicy.predict``: the observation as a batch of one
         (``obs_to_tensor``), the actor's logits, and the probabilities of
         ``MaskableCategorical(logits, masks=masks)`` by the same tensor operations (normalise,
-        mask to -1e8, normalise again, softmax), without building the distribution objects:
-        the same numbers at a fraction of the time.
+        mask to sb3-contrib's -1e8, normalise again, softmax): the same numbers, bit for bit,
+        without constructing the two distributions per call.
         """
         import torch
 
