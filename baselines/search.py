@@ -436,8 +436,8 @@ def decision_search(
         the root, to at most the pass's allowance (``allowance`` is what is left of it)."""
         nonlocal stopped, limited
         node = nodes[key]
-        twin.restore(node["state"])
-        if node["children"] is None:
+        if node["children"] is None:  # first visit; later passes restore only to solve
+            twin.restore(node["state"])
             if on_state is not None:
                 on_state(twin)
             node["children"] = list(children())
