@@ -748,6 +748,24 @@ class GuidedPolicy(_ReplayPolicy):
     decision answers what the world did, as :class:`RecedingHorizonPolicy` does with the
     planner; ``max_evaluations`` is then the budget of each decision's search.
 
+    With ``fallback``, a search that finds no plan within ``max_evaluations`` is followed by a
+    second one of at most ``fallback`` segments whose first decision is each of the other
+    modes the agent allows at the start: the agent's most probable action of each allowed mode
+    but its first choice's, in the agent's order, and below them the agent's actions as
+    before. The first search spends its budget on the agent's likelier plans, and those start
+    with the agent's first mode; where every such start fails (a task that must begin sliding,
+    say) the second reaches the starts the agent ranks too low for the budget. The plan is the
+    second search's; the segments of both count in ``n_evaluations``, and a task the first
+    search solves costs nothing more.
+
+    With ``zero_decision``, the zero-decision plan (:class:`FixedPolicy`: all contacts rolling on
+    ``zero_decision`` equal segments) is acted out in the model before the search, within its
+    budget, and where it reaches the goal it is the branch and bound's first incumbent
+    (:func:`~baselines.search.decision_search`'s ``incumbent``): the search keeps it unless
+    the agent's actions find a cheaper plan, and prunes every prefix dearer than it. The
+    agent's time bins need not contain its switching times (four equal segments switch at a
+    third of the time left, between two bins).
+
     With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
     PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
     :class:`ExhaustivePolicy`'s ``rehearse``): a model plan that PyBullet does not execute is
@@ -768,6 +786,9 @@ class GuidedPolicy(_ReplayPolicy):
         improve: With ``first_found`` False, segments solved after the first plan in search
             of a cheaper one, >= 0 (None: up to ``max_evaluations``).
         order: ``"depth"`` (depth first) or ``"discrepancy"`` (limited discrepancy search).
+        fallback: Segments of the second search over the other first modes when the first
+            finds no plan, >= 1 (None: no second search).
+        zero_decision: Segments of the zero-decision incumbent, >= 1 (None: no incumbent).
 
     Attributes:
         result: The last :class:`~baselines.search.DecisionPlan` (None before a reset).
@@ -785,6 +806,8 @@ class GuidedPolicy(_ReplayPolicy):
         replan: bool = False,
         improve: int | None = None,
         order: str = "depth",
+        fallback: int | None = None,
+        zero_decision: int | None = None,
     ) -> None:
         from baselines.search import check_order
 
@@ -816,32 +839,65 @@ class GuidedPolicy(_ReplayPolicy):
             )
         self.improve = None if improve is None else _check_int("improve", improve, 0)
         self.order = check_order(order)
+        self.fallback = None if fallback is None else _check_int("fallback", fallback, 1)
+        self.zero_decision = (
+            None if zero_decision is None else _check_int("zero_decision", zero_decision, 1)
+        )
         self.n_rehearsals = 0
         kind = "rehearsed lookahead" if self.rehearse else "lookahead"
         beam = "" if self.top_k is None else f" (top {self.top_k})"
         beam += ", re-planned" if self.replan else ""
         beam += f", improving {self.improve}" if self.improve is not None else ""
         beam += ", discrepancy order" if self.order == "discrepancy" else ""
+        beam += f", fallback {self.fallback}" if self.fallback is not None else ""
+        beam += f", zero-decision {self.zero_decision}" if self.zero_decision is not None else ""
         self.name = f"{getattr(agent, 'name', 'agent')} + {kind} {self.max_evaluations}{beam}"
         self.result = None
         self.results: list = []
 
     def _search(self, env):
-        """The agent-guided search from ``env``'s current state (a DecisionPlan)."""
+        """The agent-guided search from ``env``'s current state (a DecisionPlan), and with
+        ``fallback`` the second search over the other first modes when it finds none."""
         from baselines.search import Rehearsal, decision_search
 
+        def ranking(twin) -> list:
+            return self.agent.action_ranking(twin.observe(), twin)[: self.top_k]
+
         with Rehearsal(env) if self.rehearse else contextlib.nullcontext() as rehearsal:
+            search = {
+                "first_found": self.first_found,
+                "ranking": ranking,
+                "verify": rehearsal,
+                "improve": self.improve,
+                "order": self.order,
+            }
+            incumbent = None if self.zero_decision is None else FixedPolicy(self.zero_decision)
             result = decision_search(
-                env,
-                max_evaluations=self.max_evaluations,
-                first_found=self.first_found,
-                ranking=lambda twin: self.agent.action_ranking(twin.observe(), twin)[: self.top_k],
-                verify=rehearsal,
-                improve=self.improve,
-                order=self.order,
+                env, max_evaluations=self.max_evaluations, incumbent=incumbent, **search
             )
+            if self.fallback is not None and not result.found:
+                first = result
+                result = decision_search(
+                    env, max_evaluations=self.fallback, root_ranking=self._other_modes, **search
+                )
+                result.n_evaluations += first.n_evaluations
+                result.n_refused += first.n_refused
+                result.n_rejected += first.n_rejected
+                result.wall_time += first.wall_time
         self.n_rehearsals = rehearsal.n_rehearsals if rehearsal is not None else 0
         return result
+
+    def _other_modes(self, twin) -> list:
+        """The agent's most probable action of each allowed mode but its first choice's, in
+        its order: the first decisions of the ``fallback`` search."""
+        ranked = self.agent.action_ranking(twin.observe(), twin)
+        seen = {int(ranked[0][0])} if ranked else set()
+        others = []
+        for action in ranked:
+            if int(action[0]) not in seen:
+                seen.add(int(action[0]))
+                others.append(action)
+        return others
 
     def reset(self, env) -> None:
         self.agent.reset(env)

@@ -255,6 +255,8 @@ def decision_search(
     ranking: Callable[[object], list[NativeAction]] | None = None,
     improve: int | None = None,
     order: str = "depth",
+    root_ranking: Callable[[object], list[NativeAction]] | None = None,
+    incumbent=None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -306,13 +308,24 @@ def decision_search(
             result is the depth-first one's cost. The hooks hear each state at its first
             expansion (``on_state``) and each child when it is solved (``on_children``, per
             visit of its parent).
+        root_ranking: With ``ranking``, the children of the start state are
+            ``root_ranking(env)``'s native actions instead of ``ranking``'s (e.g. other first
+            decisions than the ranker's: :class:`baselines.policies.GuidedPolicy`'s
+            ``fallback``); below it, ``ranking``'s.
+        incumbent: A policy (``reset(env)``, ``act(obs, env)``: a :mod:`baselines.policies`
+            baseline, e.g. the zero-decision :class:`~baselines.policies.FixedPolicy`) acted out
+            from the start state before the search, its segments counted against
+            ``max_evaluations``. When it reaches the goal (and ``verify`` accepts it) its plan
+            is the best from the outset, so the bound prunes every prefix dearer than it; the
+            search returns it unless it finds a cheaper plan (ties keep it).
 
     Returns:
         The :class:`DecisionPlan`.
 
     Raises:
         ValueError: for a grid that does not divide ``t_goal``, a null level outside [-1, 1],
-            a budget < 1, an ``improve`` < 0 or an unknown ``order``.
+            a budget < 1, an ``improve`` < 0, an unknown ``order`` or a ``root_ranking``
+            without ``ranking``.
     """
     start = time.perf_counter()
     env = getattr(env, "unwrapped", env)
@@ -334,6 +347,8 @@ def decision_search(
     ):
         raise ValueError(f"improve must be an integer >= 0 or None, got {improve!r}")
     check_order(order)
+    if root_ranking is not None and ranking is None:
+        raise ValueError("root_ranking replaces ranking's first decision: it needs a ranking")
     if not env.redundancy:
         levels = [0.0]
     twin = env.planning_copy()
@@ -341,14 +356,16 @@ def decision_search(
     best: dict = {"cost": math.inf, "path": None}
     stopped = False
 
-    def children():
-        """``(mode, action, level, t_end)`` of the current state's children, in search order;
-        ``t_end`` is what ``observer`` is told a failed step ends at: a time, ``"now"`` (the env's
-        time after the step: a stopped segment continued) or None (``info["switch_time"]``)."""
+    def children(root: bool):
+        """``(mode, action, level, t_end)`` of the current state's children, in search order
+        (``root``: the start state's); ``t_end`` is what ``observer`` is told a failed step ends
+        at: a time, ``"now"`` (the env's time after the step: a stopped segment continued) or
+        None (``info["switch_time"]``)."""
         admitted = _admitted_modes(twin, stats, observer)
         if ranking is not None:
             allowed = {mode_index(m): m for m in admitted}
-            for action in ranking(twin):
+            ranker = root_ranking if root and root_ranking is not None else ranking
+            for action in ranker(twin):
                 if int(action[0]) in allowed:
                     level = float(action[1][1]) if len(action[1]) > 1 else 0.0
                     yield allowed[int(action[0])], action, level, "now" if twin.continuing else None
@@ -406,7 +423,7 @@ def decision_search(
             on_state(twin)
         evaluated: list = []
         try:
-            for mode, action, level, t_end in list(children()):
+            for mode, action, level, t_end in list(children(not path)):
                 if exhausted():
                     stopped = True
                     return
@@ -440,7 +457,7 @@ def decision_search(
             twin.restore(node["state"])
             if on_state is not None:
                 on_state(twin)
-            node["children"] = list(children())
+            node["children"] = list(children(not key))
         evaluated: list = []
         try:
             for rank, (mode, action, level, t_end) in enumerate(node["children"]):
@@ -476,9 +493,36 @@ def decision_search(
                 twin.restore(node["state"])
                 on_children(twin, evaluated)
 
-    if order == "depth":
+    def act_out(policy) -> None:
+        """The incumbent: ``policy``'s decisions from the start state until a segment fails,
+        the goal is reached (the best plan so far) or the budget ends; then back to the start."""
+        state = twin.snapshot()
+        policy.reset(twin)
+        path: list = []
+        for _ in range(twin.max_decisions):
+            if exhausted():
+                break
+            t0 = twin.t
+            action = policy.act(twin.observe(), twin)
+            mode = decode_mode(int(action[0]), twin.contacts)
+            if twin.mode_refusal(mode)[0]:
+                stats["refused"] += 1
+                break
+            feasible, terminated = solve(mode, action, t0, None, [])
+            if not feasible:
+                break
+            level = float(action[1][1]) if len(action[1]) > 1 else 0.0
+            path.append((action, str(mode), t0, level, twin.continuing))
+            if terminated:
+                reach(path, twin.episode_cost)
+                break
+        twin.restore(state)
+
+    if incumbent is not None:
+        act_out(incumbent)  # with first_found, a plan it finds ends the search
+    if not stopped and order == "depth":
         expand([])
-    else:
+    elif not stopped:
         nodes[()] = {"state": twin.snapshot(), "t": twin.t, "children": None}
         allowance = 0
         while True:  # passes of a growing allowance, until one is not limited by it

@@ -83,9 +83,18 @@ DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
 #: Options of an ``agent`` entry beside its ``lookahead``: the keyword arguments of
 #: :class:`baselines.policies.GuidedPolicy` (``top_k`` and ``improve`` integers, ``order`` a
 #: name of :data:`baselines.search.SEARCH_ORDERS`, the others true or false).
-GUIDED_OPTIONS = ("rehearse", "top_k", "replan", "first_found", "improve", "order")
+GUIDED_OPTIONS = (
+    "rehearse",
+    "top_k",
+    "replan",
+    "first_found",
+    "improve",
+    "order",
+    "fallback",
+    "zero_decision",
+)
 #: The integer options of :data:`GUIDED_OPTIONS` and their least values.
-_GUIDED_COUNTS = {"top_k": 1, "improve": 0}
+_GUIDED_COUNTS = {"top_k": 1, "improve": 0, "fallback": 1, "zero_decision": 1}
 #: The options of :data:`GUIDED_OPTIONS` that name one of a few choices.
 _GUIDED_CHOICES = {"order": SEARCH_ORDERS}
 
@@ -704,6 +713,12 @@ def describe_entry(entry: dict) -> str:
                 text += f", at most {entry['params']['improve']} of them after the first plan"
             if entry["params"].get("order") == "discrepancy":
                 text += ", walked by limited discrepancy search"
+            if entry["params"].get("zero_decision") is not None:
+                text += f", the zero-decision plan of {entry['params']['zero_decision']} segments "
+                text += "first (the incumbent)"
+            if entry["params"].get("fallback") is not None:
+                text += f", without a plan a search of {entry['params']['fallback']} more from "
+                text += "each other first mode"
             if entry["params"].get("replan"):
                 text += ", searched again from the current state at every decision"
     else:

@@ -175,6 +175,55 @@ def test_the_discrepancy_order_spends_a_small_budget_off_the_agents_first_subtre
     assert terminated and info["is_success"] and env.episode_cost == lds.result.cost
 
 
+def test_the_fallback_searches_the_other_first_modes_where_the_budget_finds_no_plan(shipped):
+    """Held-out task 5, the top-2 branch and bound: the model refuses both of the agent's first
+    actions, of its first mode, so the search ends after 2 segments, complete, without a plan.
+    The fallback's second search starts with the agent's most probable action of each other
+    mode; the first, sliding, reaches the goal 7 segments later, and the plan replays on the
+    env to its cost. A task the first search solves (task 8) is searched as without it."""
+    options = {"top_k": 2, "first_found": False, "order": "discrepancy"}
+    plain = GuidedPolicy(shipped, max_evaluations=6, **options)
+    fallback = GuidedPolicy(shipped, max_evaluations=6, fallback=12, **options)
+    (p,) = evaluate(plain, ENV, [5], physics="model")
+    (f,) = evaluate(fallback, ENV, [5], physics="model")
+    assert not plain.result.found and plain.result.complete and plain.n_evaluations == 2
+    assert not p.success
+    assert fallback.name.endswith("(top 2), discrepancy order, fallback 12")
+    assert f.success and fallback.n_evaluations == 9 and fallback.result.modes[0] == "-S-R"
+    env = gym.make(ENV, physics="model").unwrapped
+    obs, _ = env.reset(options={"task_seed": 5})
+    ranked = shipped.action_ranking(obs, env)
+    first = fallback.result.actions[0]
+    assert int(ranked[0][0]) != int(first[0])  # not the agent's first mode
+    assert _same(next(a for a in ranked if int(a[0]) == int(first[0])), first)
+    for action in fallback.result.actions:
+        obs, _, terminated, _, info = env.step(action)
+    assert terminated and info["is_success"] and env.episode_cost == fallback.result.cost
+    solved = [GuidedPolicy(shipped, max_evaluations=6, fallback=f, **options) for f in (None, 12)]
+    records = [evaluate(g, ENV, [8], physics="model")[0] for g in solved]
+    assert all(r.success for r in records) and records[0].cost == records[1].cost
+    assert solved[0].n_evaluations == solved[1].n_evaluations
+
+
+def test_the_zero_decision_incumbent_is_kept_where_the_agents_plans_are_dearer(shipped):
+    """Held-out task 8, the top-3 branch and bound of 8 segments: the agent's cheapest plan within
+    them costs 94.91. The zero-decision plan, all rolling on four equal segments (its switches at
+    a third of the time left fall between the agent's time bins), costs 84.00: acted out first,
+    within the budget, it is the incumbent no plan of the agent's undercuts, and the search
+    returns it, the FixedPolicy episode to the last digit."""
+    options = {"max_evaluations": 8, "top_k": 3, "first_found": False, "order": "discrepancy"}
+    plain = GuidedPolicy(shipped, **options)
+    zero = GuidedPolicy(shipped, zero_decision=4, **options)
+    (p,) = evaluate(plain, ENV, [8], physics="model")
+    (z,) = evaluate(zero, ENV, [8], physics="model")
+    (fixed,) = evaluate(FixedPolicy(4), ENV, [8], physics="model")
+    assert p.success and z.success and zero.name.endswith("order, zero-decision 4")
+    assert plain.result.cost == pytest.approx(94.91, abs=0.01)
+    assert zero.result.cost == pytest.approx(84.00, abs=0.01) == fixed.cost
+    assert (z.modes, z.switch_times, z.cost) == (fixed.modes, fixed.switch_times, fixed.cost)
+    assert plain.n_evaluations == zero.n_evaluations == 8
+
+
 def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_agent):
     """Two copies of one agent rank as the agent; two agents rank every allowed action by the
     mean of their masked probabilities, where their own second choices differ (task 48); the
@@ -300,6 +349,10 @@ def test_bad_arguments_raise_clear_errors(shipped):
         GuidedPolicy(shipped, first_found=False, improve=-1)
     with pytest.raises(ValueError, match="order must be one of .*, got 'best'"):
         GuidedPolicy(shipped, order="best")
+    with pytest.raises(ValueError, match="fallback must be an integer >= 1, got 0"):
+        GuidedPolicy(shipped, fallback=0)
+    with pytest.raises(ValueError, match="zero_decision must be an integer >= 1, got 2.5"):
+        GuidedPolicy(shipped, zero_decision=2.5)
     box = gym.make("WholeArmGraspDexterousBox-v0", physics="model")
     agent = SB3Policy(A2C("MlpPolicy", box, n_steps=8, seed=0))
     obs, _ = box.reset()
@@ -335,7 +388,18 @@ def test_a_benchmark_agent_entry_takes_a_lookahead(tmp_path):
     (e,) = load_benchmark_config(config)["policies"]
     assert _policy(e, None).order == "discrepancy"
     assert describe_entry(e).endswith("segments, walked by limited discrepancy search")
+    both = f"{lds}, zero_decision: 4, fallback: 20"
+    config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {both}}}}}\n")
+    (e,) = load_benchmark_config(config)["policies"]
+    policy = _policy(e, None)
+    assert (policy.zero_decision, policy.fallback) == (4, 20)
+    assert describe_entry(e).endswith(
+        "search, the zero-decision plan of 4 segments first (the incumbent), without a plan a "
+        "search of 20 more from each other first mode"
+    )
     for bad, message in (("lookahead: 30, top_k: 0", "top_k of 'guided' must be an integer"),
+                         ("lookahead: 30, fallback: 0", "fallback of 'guided' must be an int"),
+                         ("zero_decision: 4", "zero_decision of 'guided' needs a lookahead"),
                          ("top_k: 3", "top_k of 'guided' needs a lookahead")):  # fmt: skip
         config.write_text(f"env: {ENV}\npolicies:\n  - {entry}, {bad}}}}}\n")
         with pytest.raises(ValueError, match=message):

@@ -769,12 +769,15 @@ def test_the_budget_study_varies_only_the_agents_search_of_the_damped_closed_loo
         assert settings == section["env_kwargs"]["execution_settings"]
 
 
-@pytest.mark.parametrize("name", ["closed_loop_discrepancy.yaml", "closed_loop_small_budget.yaml"])
+@pytest.mark.parametrize(
+    "name",
+    ["closed_loop_discrepancy.yaml", "closed_loop_small_budget.yaml", "closed_loop_fallback.yaml"],
+)
 def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(name):
-    """closed_loop_discrepancy.yaml and closed_loop_small_budget.yaml are closed_loop_budget.yaml
-    (their base) but for their agents: the base's entries again where they keep the depth-first
-    order, and the same ensemble's branch and bound walked by limited discrepancy search at
-    distinct budgets and beams."""
+    """closed_loop_discrepancy.yaml, closed_loop_small_budget.yaml and closed_loop_fallback.yaml
+    are closed_loop_budget.yaml (their base) but for their agents: the base's entries again
+    where they keep the depth-first order, and the same ensemble's branch and bound walked by
+    limited discrepancy search at distinct budgets, beams, fallbacks and incumbents."""
     from experiments import CONFIG_DIR
     from experiments.closed_loop import load_closed_loop_config
 
@@ -797,6 +800,7 @@ def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(n
         assert params["run"] == runs and params["first_found"] is False
         assert entry["env_kwargs"] == {"feedback": "open"}
         search = (params["lookahead"], params["top_k"], params.get("improve"))
+        search += (params.get("fallback"), params.get("zero_decision"))
         assert search not in searches
         searches.add(search)
     assert len(searches) >= 5

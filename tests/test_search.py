@@ -235,6 +235,72 @@ def test_the_discrepancy_order_solves_each_child_once_and_rejects_a_plan_once():
     assert lds.n_rejected == depth.n_rejected == 14
 
 
+def _grid_ranking(twin) -> list:
+    """Every admitted mode in mask order, each to t_goal, then (where it is a segment's length
+    away) to the middle of the time left."""
+    out = []
+    for i in np.flatnonzero(twin.action_masks()):
+        mode = decode_mode(int(i), twin.contacts)
+        out.append(_act(twin, mode))
+        t_mid = twin.t + 0.5 * (twin.task.t_goal - twin.t)
+        if not twin.continuing and t_mid >= twin.t + twin.min_segment:
+            out.append(_act(twin, mode, t_mid))
+    return out
+
+
+@pytest.mark.parametrize("order", ["depth", "discrepancy"])
+def test_a_root_ranking_chooses_the_first_decisions_and_the_ranking_the_rest(order):
+    """``root_ranking`` gives the start state's children only: with none the search solves
+    nothing; with one action every plan starts with it, and the search below it is the
+    ranking's search from the state that action leads to, at the same cost."""
+    env = _model()
+    nothing = decision_search(env, ranking=_grid_ranking, root_ranking=lambda twin: [], order=order)
+    assert not nothing.found and nothing.n_evaluations == 0 and nothing.complete
+    second = _grid_ranking(env)[1]  # -R-R to the middle of the episode, not the ranking's first
+    assert env.fraction_for(env.task.t_goal / 2) == pytest.approx(float(second[1][0]))
+    plan = decision_search(
+        env, ranking=_grid_ranking, root_ranking=lambda twin: [second], order=order
+    )
+    assert plan.found and plan.modes[0] == "-R-R" and plan.starts[1] == pytest.approx(1.0)
+    assert int(plan.actions[0][0]) == int(second[0])
+    np.testing.assert_array_equal(plan.actions[0][1], second[1])
+    after = env.planning_copy()
+    after.step(second)
+    below = decision_search(after, ranking=_grid_ranking, order=order)
+    assert plan.cost == below.cost and plan.n_evaluations == below.n_evaluations + 1
+    assert plan.modes[1:] == below.modes
+    unranked = decision_search(env, ranking=_grid_ranking, order=order)
+    assert unranked.found and unranked.n_evaluations > plan.n_evaluations  # more first choices
+    with pytest.raises(ValueError, match="root_ranking replaces ranking's first decision: it n"):
+        decision_search(env, root_ranking=_grid_ranking)
+
+
+@pytest.mark.parametrize("order", ["depth", "discrepancy"])
+def test_an_incumbent_is_acted_out_first_within_the_budget(order):
+    """The zero-decision incumbent (four equal all-rolling segments) on the default task: with
+    ``first_found`` it is the plan, in its 4 segments; with a budget of 2 it is cut and nothing
+    is found; unbounded the search returns the optimum over the grid, as without it, or the
+    incumbent where the grid has nothing cheaper (ties keep it)."""
+    from baselines.policies import FixedPolicy
+
+    env = _model()
+    first = decision_search(env, grid=0.5, first_found=True, incumbent=FixedPolicy(4), order=order)
+    fixed = FixedPolicy(4)
+    fixed.reset(env)
+    replay = env.planning_copy()
+    for _ in range(4):
+        _, _, terminated, _, info = replay.step(fixed.act(replay.observe(), replay))
+    assert terminated and info["is_success"]
+    assert first.found and first.n_evaluations == 4 and first.cost == replay.episode_cost
+    assert first.modes == ["-R-R"] * 4 and first.starts == pytest.approx([0.0, 0.5, 1.0, 1.5])
+    cut = decision_search(env, grid=0.5, max_evaluations=2, incumbent=FixedPolicy(4), order=order)
+    assert not cut.found and cut.n_evaluations == 2 and not cut.complete
+    best = decision_search(env, grid=0.5, order=order)
+    seeded = decision_search(env, grid=0.5, incumbent=FixedPolicy(4), order=order)
+    assert seeded.found and seeded.complete
+    assert seeded.cost == min(best.cost, first.cost)
+
+
 def test_the_discrepancy_orders_first_pass_is_the_first_child_all_the_way_down():
     """Pass 0 follows the first child of every state: the first plan found is the all-rolling
     plan of the canonical order's first children (one segment to t_goal), in one solve; with a
