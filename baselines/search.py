@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wag_gym.evaluation.policy import NativeAction, native_action
+from wag_gym.evaluation.policy import NativeAction, Policy, native_action
 from wag_gym.modes import ContactMode, decode_mode, mode_index
 
 __all__ = [
@@ -256,7 +256,7 @@ def decision_search(
     improve: int | None = None,
     order: str = "depth",
     root_ranking: Callable[[object], list[NativeAction]] | None = None,
-    incumbent=None,
+    incumbent: Policy | None = None,
 ) -> DecisionPlan:
     """The cheapest sequence of the environment's decisions on a time grid (branch and bound).
 
@@ -493,7 +493,7 @@ def decision_search(
                 twin.restore(node["state"])
                 on_children(twin, evaluated)
 
-    def act_out(policy) -> None:
+    def act_out(policy: Policy) -> None:
         """The incumbent: ``policy``'s decisions from the start state until a segment fails,
         the goal is reached (the best plan so far) or the budget ends; then back to the start."""
         state = twin.snapshot()

@@ -81,8 +81,9 @@ __all__ = [
 DEFAULT_CONFIG = CONFIG_DIR / "benchmark.yaml"
 
 #: Options of an ``agent`` entry beside its ``lookahead``: the keyword arguments of
-#: :class:`baselines.policies.GuidedPolicy` (``top_k`` and ``improve`` integers, ``order`` a
-#: name of :data:`baselines.search.SEARCH_ORDERS`, the others true or false).
+#: :class:`baselines.policies.GuidedPolicy` (``top_k``, ``improve``, ``fallback`` and
+#: ``zero_decision`` integers, ``order`` a name of :data:`baselines.search.SEARCH_ORDERS`, the
+#: others true or false).
 GUIDED_OPTIONS = (
     "rehearse",
     "top_k",
