@@ -20,6 +20,12 @@
 #     reaches the goal in the model (9 of the 28 held-out tasks) it is cheaper there than the
 #     plan the ensemble's search of 12 segments finds: its switches at a third of the time left
 #     fall between two of the ensemble's time bins.
+#   improve: E - with the incumbent as the first plan, the branch and bound stops E segments
+#     after it on those 9 tasks, instead of spending the whole budget on plans the ensemble
+#     does not find cheaper; on the others E segments after the search's own first plan, and
+#     in the fallback's search after its first. In the model (plans only, before this run)
+#     E = 8 changes only task 44's plan, the fallback's (to its plan of 186.1), and E = 6 also
+#     those of tasks 42 and 56, against the searches without it.
 
 base: closed_loop_budget.yaml
 
@@ -33,4 +39,6 @@ sections:
       - {name: model ensemble + discrepancy bound 12 top 5 fallback 20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 12, top_k: 5, first_found: false, order: discrepancy, fallback: 20}, env_kwargs: {feedback: open}}
       - {name: model ensemble + zero-decision 4 + discrepancy bound 16 top 5, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 16, top_k: 5, first_found: false, order: discrepancy, zero_decision: 4}, env_kwargs: {feedback: open}}
       - {name: model ensemble + zero-decision 4 + discrepancy bound 16 top 5 fallback 20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 16, top_k: 5, first_found: false, order: discrepancy, zero_decision: 4, fallback: 20}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + zero-decision 4 + discrepancy bound 16 top 5 improving 8 fallback 20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 16, top_k: 5, first_found: false, order: discrepancy, zero_decision: 4, improve: 8, fallback: 20}, env_kwargs: {feedback: open}}
+      - {name: model ensemble + zero-decision 4 + discrepancy bound 16 top 5 improving 6 fallback 20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 16, top_k: 5, first_found: false, order: discrepancy, zero_decision: 4, improve: 6, fallback: 20}, env_kwargs: {feedback: open}}
       - {name: model ensemble + zero-decision 4 + discrepancy bound 20 top 5 fallback 20, kind: agent, params: {run: [runs/clone_agent/seed_0, runs/clone_agent/seed_1, runs/clone_agent/seed_2], lookahead: 20, top_k: 5, first_found: false, order: discrepancy, zero_decision: 4, fallback: 20}, env_kwargs: {feedback: open}}
