@@ -764,7 +764,8 @@ class GuidedPolicy(_ReplayPolicy):
     (:func:`~baselines.search.decision_search`'s ``incumbent``): the search keeps it unless
     the agent's actions find a cheaper plan, and prunes every prefix dearer than it. The
     agent's time bins need not contain its switching times (four equal segments switch at a
-    third of the time left, between two bins).
+    third of the time left, between two bins). With ``improve`` too, the incumbent is the first
+    plan: where it reaches the goal the search stops ``improve`` segments after it.
 
     With ``rehearse``, a plan counts only when it also reaches the goal rehearsed in a nominal
     PyBullet world of the task (:class:`baselines.search.Rehearsal`, as
