@@ -210,7 +210,8 @@ def test_the_zero_decision_incumbent_is_kept_where_the_agents_plans_are_dearer(s
     them costs 94.91. The zero-decision plan, all rolling on four equal segments (its switches at
     a third of the time left fall between the agent's time bins), costs 84.00: acted out first,
     within the budget, it is the incumbent no plan of the agent's undercuts, and the search
-    returns it, the FixedPolicy episode to the last digit."""
+    returns it, the FixedPolicy episode to the last digit. With ``improve=0`` the search stops
+    at it, its first plan, after its 4 segments."""
     options = {"max_evaluations": 8, "top_k": 3, "first_found": False, "order": "discrepancy"}
     plain = GuidedPolicy(shipped, **options)
     zero = GuidedPolicy(shipped, zero_decision=4, **options)
@@ -222,6 +223,9 @@ def test_the_zero_decision_incumbent_is_kept_where_the_agents_plans_are_dearer(s
     assert zero.result.cost == pytest.approx(84.00, abs=0.01) == fixed.cost
     assert (z.modes, z.switch_times, z.cost) == (fixed.modes, fixed.switch_times, fixed.cost)
     assert plain.n_evaluations == zero.n_evaluations == 8
+    at_once = GuidedPolicy(shipped, zero_decision=4, improve=0, **options)  # stop at the first plan
+    (a,) = evaluate(at_once, ENV, [8], physics="model")
+    assert at_once.n_evaluations == 4 and a.cost == fixed.cost
 
 
 def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_agent):
