@@ -68,7 +68,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.planner import PlannerResult, RandomizedPlanner, found_plan_fields
-from wag_gym.evaluation.policy import NativeAction, Policy, native_action
+from wag_gym.evaluation.policy import NativeAction, Policy, native_action, null_level
 from wag_gym.mechanics.feasibility import check_feasibility
 from wag_gym.mechanics.instant import counting_condition
 from wag_gym.mechanics.inverse import PlanResult, SolverSettings, solve_segment
@@ -1024,10 +1024,8 @@ class RecedingHorizonPolicy(Policy):
         if self.max_segment is None or env.continuing or end <= env.t + self.max_segment + 1e-9:
             return action
         self._tail = []
-        params = action[1]
-        level = float(params[1]) if len(params) > 1 else 0.0
         mode = decode_mode(int(action[0]), env.contacts)
-        return native_action(env, mode, env.t + self.max_segment, level)
+        return native_action(env, mode, env.t + self.max_segment, null_level(action))
 
 
 #: Policy kinds by name (the ``kind`` of a benchmark config entry).

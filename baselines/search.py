@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wag_gym.evaluation.policy import NativeAction, Policy, native_action
+from wag_gym.evaluation.policy import NativeAction, Policy, native_action, null_level
 from wag_gym.modes import ContactMode, decode_mode, mode_index
 
 __all__ = [
@@ -367,8 +367,8 @@ def decision_search(
             ranker = root_ranking if root and root_ranking is not None else ranking
             for action in ranker(twin):
                 if int(action[0]) in allowed:
-                    level = float(action[1][1]) if len(action[1]) > 1 else 0.0
-                    yield allowed[int(action[0])], action, level, "now" if twin.continuing else None
+                    now = "now" if twin.continuing else None
+                    yield allowed[int(action[0])], action, null_level(action), now
             return
         if twin.continuing:
             times = [None]
@@ -511,8 +511,7 @@ def decision_search(
             feasible, terminated = solve(mode, action, t0, None, [])
             if not feasible:
                 break
-            level = float(action[1][1]) if len(action[1]) > 1 else 0.0
-            path.append((action, str(mode), t0, level, twin.continuing))
+            path.append((action, str(mode), t0, null_level(action), twin.continuing))
             if terminated:
                 reach(path, twin.episode_cost)
                 break

@@ -109,6 +109,7 @@ def encoding_plan(env, obs: np.ndarray, max_evaluations: int, rehearse: bool = F
     """
     from baselines.search import Rehearsal, decision_search
     from wag_gym.envs.encodings import bin_fractions, encode_discrete
+    from wag_gym.evaluation.policy import null_level
 
     bins, levels = env.get_wrapper_attr("bins"), env.get_wrapper_attr("null_levels")
     fractions = bin_fractions(bins)
@@ -133,7 +134,7 @@ def encoding_plan(env, obs: np.ndarray, max_evaluations: int, rehearse: bool = F
         return row, []
     actions = []
     for mode, params in plan.actions:
-        level = float(params[1]) if len(params) > 1 else 0.0
+        level = null_level((mode, params))
         actions.append(encode_discrete(mode, float(params[0]), bins, level, levels))
     demos, info = replay_encoded(env, obs, actions)
     if not info["is_success"]:

@@ -83,6 +83,7 @@ def branch_unit(spec: dict) -> dict:
     from experiments.clone_agent import model_env
     from wag_gym.envs.encodings import bin_fractions, encode_discrete
     from wag_gym.envs.task_family import seeded_wide_task
+    from wag_gym.evaluation.policy import null_level
 
     if spec["source"] == "tier":
         options = {"task_seed": spec["seed"]}
@@ -99,7 +100,7 @@ def branch_unit(spec: dict) -> dict:
         state = len(obs)
         obs.append([float(v) for v in twin.observe()])
         for (mode, params), info in evaluated:
-            level = float(params[1]) if len(params) > 1 else 0.0
+            level = null_level((mode, params))
             action = encode_discrete(mode, float(params[0]), bins, level, levels)
             samples.append([state, action, int(info["failure_code"] != 0)])
 

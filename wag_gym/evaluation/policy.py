@@ -15,7 +15,7 @@ import numpy as np
 
 from wag_gym.modes import ContactMode, action_index, mode_index
 
-__all__ = ["Policy", "NativeAction", "native_action"]
+__all__ = ["Policy", "NativeAction", "native_action", "null_level"]
 
 NativeAction = tuple[int, np.ndarray]
 
@@ -90,3 +90,9 @@ def native_action(
     if getattr(env, "redundancy", False):
         return index, np.array([u32, null_motion], dtype=np.float32)
     return index, np.array([u32], dtype=np.float32)
+
+
+def null_level(action: NativeAction) -> float:
+    """The redundancy parameter of a native action (0 for an action without one)."""
+    params = action[1]
+    return float(params[1]) if len(params) > 1 else 0.0
