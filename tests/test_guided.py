@@ -256,6 +256,54 @@ def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_age
     )
 
 
+def _untrained(activation: str, seed: int, arch=(64, 64)) -> SB3Policy:
+    import torch
+    from sb3_contrib import MaskablePPO
+
+    env = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="model")
+    kwargs = {"activation_fn": getattr(torch.nn, activation), "net_arch": list(arch)}
+    model = MaskablePPO(
+        "MlpPolicy", env, n_steps=16, batch_size=16, seed=seed, policy_kwargs=kwargs
+    )
+    return SB3Policy(model, name=f"{activation} {seed}", null_levels=(-1.0, 0.0, 1.0))
+
+
+def test_an_ensembles_stacked_pass_is_its_members_torch_passes(shipped, mismatch_agent):
+    """The ensemble's one numpy pass (StackedActors) gives each member's torch probabilities
+    to float32 rounding, and the same ranking, at every decision state of a guided search
+    (normalised tanh members: tasks 4 and 48; untrained ReLU ones, near ties: task 4). Actors
+    of other activations or shapes are not stacked: each member runs its own pass."""
+    from wag_gym.evaluation.sb3 import StackedActors
+
+    relu = [_untrained("ReLU", 0), _untrained("ReLU", 1)]
+    env = gym.make(ENV, physics="model").unwrapped
+    for members, tasks in (([shipped, mismatch_agent], (4, 48)), (relu, (4,))):
+        pair = AgentEnsemble(members)
+        assert isinstance(pair._stacked, StackedActors)
+        states = []
+
+        def compared(obs, masks, pair=pair, members=members, states=states):
+            stacked = pair._stacked.probs(obs, masks)
+            torch_passes = np.array([m.action_probs(obs, masks) for m in members])
+            np.testing.assert_allclose(stacked, torch_passes, rtol=1e-5, atol=1e-7)
+            mean = stacked.mean(axis=0)
+            assert all(_same(x, y) for x, y in zip(pair.rank(mean, masks),
+                       members[0].rank(torch_passes.mean(axis=0), masks), strict=True))  # fmt: skip
+            states.append(obs)
+            return mean
+
+        pair.action_probs = compared
+        for task in tasks:
+            env.reset(options={"task_seed": task})
+            GuidedPolicy(pair, max_evaluations=12, top_k=5, first_found=False).reset(env)
+        assert len(states) >= 3 * len(tasks)  # the root and states below it
+    assert AgentEnsemble([shipped, relu[0]])._stacked is None  # tanh beside ReLU
+    assert AgentEnsemble([relu[0], _untrained("ReLU", 2, arch=(32, 32))])._stacked is None
+    masks = np.zeros(shipped.encoding_masks(env).size, dtype=bool)
+    obs = env.observe()
+    assert not AgentEnsemble([shipped, mismatch_agent])._stacked.probs(obs, masks).any()
+
+
 def test_an_ensemble_refuses_what_it_cannot_average(shipped):
     from stable_baselines3 import A2C
 

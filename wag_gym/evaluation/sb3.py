@@ -45,6 +45,7 @@ __all__ = [
     "canonical_id",
     "SB3Policy",
     "AgentEnsemble",
+    "StackedActors",
     "load_ensemble",
     "sibling_path",
     "write_run_info",
@@ -403,7 +404,14 @@ class AgentEnsemble:
     e.g. the clones of one config taught from different seeds. The ensemble ranks the allowed
     actions by the members' mean probability (ties in index order) and acts by the first, so a
     :class:`baselines.policies.GuidedPolicy` searches the actions the members agree on first.
-    The masks are computed once per decision; each member runs its own forward pass.
+    The masks are computed once per decision.
+
+    When every member's actor is the same plain MLP (a flat observation, linear layers with
+    tanh or ReLU between them: SB3's default), the members' actors run as one stacked float32
+    forward pass in numpy (:class:`StackedActors`), about ten times faster than their torch
+    passes one by one, which a search guided by the ensemble calls at every decision state. Its
+    probabilities agree with the torch passes' mean to float32 rounding (the tests compare them
+    and the rankings), not bit for bit. Other members each run their own torch pass.
 
     Args:
         members: Two or more :class:`SB3Policy` of the same encoding (time bins and null
@@ -438,6 +446,7 @@ class AgentEnsemble:
                 )
         self.members = members
         self.name = name
+        self._stacked = StackedActors.of(members)
         self.n_evaluations: int | None = None
         self.planned_cost: float | None = None
 
@@ -459,6 +468,8 @@ class AgentEnsemble:
 
     def action_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
         """The members' mean masked probabilities of the encoding's actions at ``obs``."""
+        if self._stacked is not None:
+            return self._stacked.probs(obs, masks).mean(axis=0)
         return np.mean([m.action_probs(obs, masks) for m in self.members], axis=0)
 
     def rank(self, probs: np.ndarray, masks: np.ndarray) -> list:
@@ -474,6 +485,80 @@ class AgentEnsemble:
     def act(self, obs: np.ndarray, env):
         """The most probable allowed action of the members' mean."""
         return self.action_ranking(obs, env)[0]
+
+
+class StackedActors:
+    """The actors of several deterministic discrete ``MaskablePPO`` agents of one plain MLP
+    architecture as one stacked float32 forward pass in numpy.
+
+    Member ``k``'s masked probabilities are those of :meth:`SB3Policy.action_probs` (its
+    observation normalised by its own statistics, its actor's logits, the softmax over the
+    allowed actions, every other action 0), to float32 rounding: the same layers in the same
+    precision, summed in another order. Built by :meth:`of` (None where a member's actor is not
+    a plain MLP).
+    """
+
+    #: The activations of SB3's ``activation_fn`` this pass knows, by torch class name.
+    ACTIVATIONS = {"Tanh": np.tanh, "ReLU": lambda x: np.maximum(x, np.float32(0.0))}
+
+    def __init__(self, normalizers: list, layers: list) -> None:
+        self.normalizers = normalizers
+        self.layers = layers  # [(weights (k, in, out), biases (k, 1, out), activation or None)]
+
+    @classmethod
+    def of(cls, members) -> StackedActors | None:
+        """The stacked actors of ``members``, or None when one's actor is not a plain MLP of
+        the same shapes and activations as the others' (flat features, ``Linear`` layers with
+        :attr:`ACTIVATIONS` between them)."""
+        import torch
+        from stable_baselines3.common.torch_layers import FlattenExtractor
+
+        per_member = []
+        for m in members:
+            policy = m.model.policy
+            if not isinstance(policy.pi_features_extractor, FlattenExtractor):
+                return None
+            modules = [*policy.mlp_extractor.policy_net, policy.action_net]
+            layers = []
+            for module in modules:
+                if isinstance(module, torch.nn.Linear):
+                    weights = module.weight.detach().numpy().T.astype(np.float32)
+                    layers.append([weights, module.bias.detach().numpy().astype(np.float32), None])
+                elif type(module).__name__ in cls.ACTIVATIONS and layers and layers[-1][2] is None:
+                    layers[-1][2] = type(module).__name__
+                else:
+                    return None
+            if layers[-1][2] is not None:
+                return None
+            per_member.append(layers)
+        shapes = {tuple((w.shape, act) for w, _, act in layers) for layers in per_member}
+        if len(shapes) != 1:
+            return None
+        stacked = []
+        for i, (_, _, act) in enumerate(per_member[0]):
+            weights = np.stack([layers[i][0] for layers in per_member])
+            biases = np.stack([layers[i][1] for layers in per_member])[:, None, :]
+            stacked.append((weights, biases, None if act is None else cls.ACTIVATIONS[act]))
+        return cls([m.obs_normalizer for m in members], stacked)
+
+    def probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """Each member's masked probabilities at ``obs`` (raw), shape ``(members, actions)``."""
+        x = np.stack(
+            [
+                np.asarray(obs if n is None else n.normalize_obs(obs), dtype=np.float32)
+                for n in self.normalizers
+            ]
+        )[:, None, :]
+        for weights, biases, activation in self.layers:
+            x = x @ weights + biases
+            if activation is not None:
+                x = activation(x)
+        keep = np.asarray(masks, dtype=bool)
+        if not keep.any():
+            return np.zeros((len(self.normalizers), keep.size), dtype=np.float32)
+        logits = np.where(keep, x[:, 0, :], np.float32(-np.inf))
+        e = np.exp(logits - logits.max(axis=1, keepdims=True))
+        return e / e.sum(axis=1, keepdims=True)
 
 
 def _is_hybrid_box(space) -> bool:
