@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import itertools
 import sys
 import time
 from pathlib import Path
@@ -462,6 +463,22 @@ def episode_units(cfg: dict) -> list:
     return units
 
 
+def interleaved(units: list) -> list:
+    """``units`` (of :func:`episode_units`) in the order they are dispatched: each entry's
+    first episode, then each one's second, and so on (an entry with fewer episodes drops out).
+
+    Every entry's episodes then run over the same stretch of the sweep, so a drift of the
+    machine's speed during it (or another load) shifts every entry's decision times alike,
+    instead of weighing on the entries that run last; their ratios (``versus_rows``) compare
+    like with like.
+    """
+    per_entry: dict[str, list] = {}
+    for unit in units:
+        per_entry.setdefault(unit.args[0]["entry"]["name"], []).append(unit)
+    rounds = itertools.zip_longest(*per_entry.values())
+    return [unit for round_ in rounds for unit in round_ if unit is not None]
+
+
 def evaluate_entries(
     cfg: dict, backend=None, store=None, desc: str = "benchmark", progress: bool = True
 ) -> tuple[dict[str, list], object]:
@@ -489,7 +506,9 @@ def evaluate_entries(
 
     backend = backend or Backend()
     units = episode_units(cfg)
-    outcomes = run_units(units, backend, store, desc=desc, progress=progress)
+    run = run_units(interleaved(units), backend, store, desc=desc, progress=progress)
+    by_key = {o.key: o for o in run}
+    outcomes = [by_key[u.key] for u in units]
     records: dict[str, list] = {e["name"]: [] for e in cfg["policies"]}
     for unit, outcome in zip(units, outcomes):
         if outcome.ok:

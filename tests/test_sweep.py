@@ -14,7 +14,13 @@ from pathlib import Path
 
 import pytest
 
-from experiments.benchmark import episode_units, evaluate_entries, load_benchmark_config, main
+from experiments.benchmark import (
+    episode_units,
+    evaluate_entries,
+    interleaved,
+    load_benchmark_config,
+    main,
+)
 from experiments.speed.sweep import SWEEP_CONFIG, compare_records
 from experiments.sweep import Backend, Unit, UnitStore, run_units, run_units_checked
 
@@ -95,6 +101,14 @@ def test_ray_backend_without_ray_installed_names_the_extra(tmp_path, monkeypatch
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
     with pytest.raises(ValueError, match=r"wag_gym\[ray\]"):
         run_units(_units([1], tmp_path / "log"), Backend(ray=True), progress=False)
+
+
+def test_units_are_dispatched_one_episode_of_each_entry_at_a_time():
+    """Entries of 3, 1 and 2 episodes: each one's first, then the second of those that have
+    one, ...; every unit exactly once."""
+    units = [Unit(f"{name}{k}", square, ({"entry": {"name": name}},))
+             for name, n in (("a", 3), ("b", 1), ("c", 2)) for k in range(n)]  # fmt: skip
+    assert [u.key for u in interleaved(units)] == ["a0", "b0", "c0", "a1", "c1", "a2"]
 
 
 @pytest.fixture(scope="module")
