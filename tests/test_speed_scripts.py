@@ -35,6 +35,13 @@ def test_inverse_and_planner_speed_run():
     assert "it_max" in out.stdout
 
 
+def test_ranking_speed_compares_the_stacked_pass_with_the_torch_passes():
+    out = _run("-m", "experiments.speed.ranking", "--tasks", "1", "--calls", "2",
+               "--repeats", "1", "--lookahead", "3")  # fmt: skip
+    assert "times); largest difference" in out.stdout
+    assert "plans differ on 0 of 1 tasks []" in out.stdout
+
+
 def test_decision_speed_reports_every_policy_and_its_ratio(tmp_path):
     from agents import PRETRAINED_DIR
 
