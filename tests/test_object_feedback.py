@@ -804,3 +804,23 @@ def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(n
         assert search not in searches
         searches.add(search)
     assert len(searches) >= 5
+
+
+def test_the_fresh_draws_study_is_the_fallback_study_on_other_mismatch_seeds():
+    """closed_loop_fallback_draws.yaml runs closed_loop_fallback.yaml's section but for its
+    plant draws: seeds none of closed_loop_fallback's choices saw."""
+    from experiments import CONFIG_DIR
+    from experiments.closed_loop import load_closed_loop_config
+
+    chosen = load_closed_loop_config(CONFIG_DIR / "closed_loop_fallback.yaml")
+    fresh = load_closed_loop_config(CONFIG_DIR / "closed_loop_fallback_draws.yaml")
+    assert (fresh["base"], fresh["targets"], fresh["figure"]) == (
+        chosen["base"],
+        chosen["targets"],
+        chosen["figure"],
+    )
+    section, seen = fresh["sections"]["mismatch"], chosen["sections"]["mismatch"]
+    assert {k for k in section if section[k] != seen[k]} == {"env_seeds", "title"}
+    assert section["env_seeds"] == [3, 4, 5] and not set(section["env_seeds"]) & set(
+        seen["env_seeds"]
+    )
