@@ -806,21 +806,30 @@ def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(n
     assert len(searches) >= 5
 
 
-def test_the_fresh_draws_study_is_the_fallback_study_on_other_mismatch_seeds():
+def test_the_fresh_draws_and_pooled_studies_are_the_fallback_study_on_other_seeds():
     """closed_loop_fallback_draws.yaml runs closed_loop_fallback.yaml's section but for its
-    plant draws: seeds none of closed_loop_fallback's choices saw."""
+    plant draws, seeds none of closed_loop_fallback's choices saw; closed_loop_fallback_pooled
+    .yaml is the same section over both runs' seeds, so that its units are theirs."""
     from experiments import CONFIG_DIR
+    from experiments.benchmark import episode_units
     from experiments.closed_loop import load_closed_loop_config
 
-    chosen = load_closed_loop_config(CONFIG_DIR / "closed_loop_fallback.yaml")
-    fresh = load_closed_loop_config(CONFIG_DIR / "closed_loop_fallback_draws.yaml")
-    assert (fresh["base"], fresh["targets"], fresh["figure"]) == (
-        chosen["base"],
-        chosen["targets"],
-        chosen["figure"],
+    chosen, fresh, pooled = (
+        load_closed_loop_config(CONFIG_DIR / f"closed_loop_fallback{name}.yaml")
+        for name in ("", "_draws", "_pooled")
     )
-    section, seen = fresh["sections"]["mismatch"], chosen["sections"]["mismatch"]
-    assert {k for k in section if section[k] != seen[k]} == {"env_seeds", "title"}
-    assert section["env_seeds"] == [3, 4, 5] and not set(section["env_seeds"]) & set(
-        seen["env_seeds"]
-    )
+    seen = chosen["sections"]["mismatch"]
+    for study in (fresh, pooled):
+        assert (study["base"], study["targets"], study["figure"]) == (
+            chosen["base"],
+            chosen["targets"],
+            chosen["figure"],
+        )
+        section = study["sections"]["mismatch"]
+        assert {k for k in section if section[k] != seen[k]} == {"env_seeds", "title"}
+    drawn = fresh["sections"]["mismatch"]["env_seeds"]
+    assert drawn == [3, 4, 5] and not set(drawn) & set(seen["env_seeds"])
+    both = [u for study in (chosen, fresh) for u in episode_units(study["sections"]["mismatch"])]
+    units = episode_units(pooled["sections"]["mismatch"])
+    assert {(u.key, u.fingerprint) for u in units} == {(u.key, u.fingerprint) for u in both}
+    assert len(units) == len(both)
