@@ -1,6 +1,8 @@
 # closed_loop_fallback.yaml's and closed_loop_fallback_draws.yaml's episodes as one table: the
 # same policies over six plant draws per task (mismatch seeds 0-5), 168 held-out episodes per
-# policy (issue 10). It runs no episode of its own: its units are those two runs' stored ones,
+# policy (issue 10). It runs no episode of its own: its units are those two runs' stored ones
+# (the units_mismatch.jsonl each writes into its --out directory; like every store, not
+# committed), so after their two commands:
 #
 #   mkdir -p results/closed_loop_fallback_pooled
 #   cat results/closed_loop_fallback/units_mismatch.jsonl \
