@@ -807,19 +807,20 @@ def test_the_discrepancy_studies_are_the_budget_study_with_their_agents_search(n
 
 
 def test_the_fresh_draws_and_pooled_studies_are_the_fallback_study_on_other_seeds():
-    """closed_loop_fallback_draws.yaml runs closed_loop_fallback.yaml's section but for its
-    plant draws, seeds none of closed_loop_fallback's choices saw; closed_loop_fallback_pooled
-    .yaml is the same section over both runs' seeds, so that its units are theirs."""
+    """closed_loop_fallback_draws.yaml and closed_loop_fallback_draws2.yaml run
+    closed_loop_fallback.yaml's section but for its plant draws, seeds none of
+    closed_loop_fallback's choices saw and none of each other's; closed_loop_fallback_pooled
+    .yaml is the same section over the three runs' seeds, so that its units are theirs."""
     from experiments import CONFIG_DIR
     from experiments.benchmark import episode_units
     from experiments.closed_loop import load_closed_loop_config
 
-    chosen, fresh, pooled = (
+    chosen, fresh, fresh2, pooled = (
         load_closed_loop_config(CONFIG_DIR / f"closed_loop_fallback{name}.yaml")
-        for name in ("", "_draws", "_pooled")
+        for name in ("", "_draws", "_draws2", "_pooled")
     )
     seen = chosen["sections"]["mismatch"]
-    for study in (fresh, pooled):
+    for study in (fresh, fresh2, pooled):
         assert (study["base"], study["targets"], study["figure"]) == (
             chosen["base"],
             chosen["targets"],
@@ -827,9 +828,10 @@ def test_the_fresh_draws_and_pooled_studies_are_the_fallback_study_on_other_seed
         )
         section = study["sections"]["mismatch"]
         assert {k for k in section if section[k] != seen[k]} == {"env_seeds", "title"}
-    drawn = fresh["sections"]["mismatch"]["env_seeds"]
-    assert drawn == [3, 4, 5] and not set(drawn) & set(seen["env_seeds"])
-    both = [u for study in (chosen, fresh) for u in episode_units(study["sections"]["mismatch"])]
+    drawn = [study["sections"]["mismatch"]["env_seeds"] for study in (chosen, fresh, fresh2)]
+    assert drawn == [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
+    runs = (chosen, fresh, fresh2)
+    both = [u for study in runs for u in episode_units(study["sections"]["mismatch"])]
     units = episode_units(pooled["sections"]["mismatch"])
     assert {(u.key, u.fingerprint) for u in units} == {(u.key, u.fingerprint) for u in both}
     assert len(units) == len(both)
