@@ -279,11 +279,11 @@ def test_an_ensembles_stacked_pass_is_its_members_torch_passes(shipped, mismatch
     env = gym.make(ENV, physics="model").unwrapped
     for members, tasks in (([shipped, mismatch_agent], (4, 48)), (relu, (4,))):
         pair = AgentEnsemble(members)
-        assert isinstance(pair._stacked, StackedActors)
+        assert isinstance(pair.stacked, StackedActors)
         states = []
 
         def compared(obs, masks, pair=pair, members=members, states=states):
-            stacked = pair._stacked.probs(obs, masks)
+            stacked = pair.stacked.probs(obs, masks)
             torch_passes = np.array([m.action_probs(obs, masks) for m in members])
             np.testing.assert_allclose(stacked, torch_passes, rtol=1e-5, atol=1e-7)
             mean = stacked.mean(axis=0)
@@ -297,11 +297,14 @@ def test_an_ensembles_stacked_pass_is_its_members_torch_passes(shipped, mismatch
             env.reset(options={"task_seed": task})
             GuidedPolicy(pair, max_evaluations=12, top_k=5, first_found=False).reset(env)
         assert len(states) >= 3 * len(tasks)  # the root and states below it
-    assert AgentEnsemble([shipped, relu[0]])._stacked is None  # tanh beside ReLU
-    assert AgentEnsemble([relu[0], _untrained("ReLU", 2, arch=(32, 32))])._stacked is None
+    assert AgentEnsemble([shipped, relu[0]]).stacked is None  # tanh beside ReLU
+    assert AgentEnsemble([relu[0], _untrained("ReLU", 2, arch=(32, 32))]).stacked is None
     masks = np.zeros(shipped.encoding_masks(env).size, dtype=bool)
     obs = env.observe()
-    assert not AgentEnsemble([shipped, mismatch_agent])._stacked.probs(obs, masks).any()
+    assert not AgentEnsemble([shipped, mismatch_agent]).stacked.probs(obs, masks).any()
+    assert AgentEnsemble([shipped, mismatch_agent], stacked=False).stacked is None
+    with pytest.raises(ValueError, match="stacked must be True or False, got 'yes'"):
+        AgentEnsemble([shipped, mismatch_agent], stacked="yes")
 
 
 def test_an_ensemble_refuses_what_it_cannot_average(shipped):

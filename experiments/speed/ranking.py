@@ -47,40 +47,32 @@ def run(
     from agents import PRETRAINED_DIR
     from baselines.policies import GuidedPolicy
     from wag_gym.envs.task_family import dexterous_split
-    from wag_gym.evaluation.sb3 import load_agent, load_ensemble
+    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent, load_ensemble
 
     if members:
-        ensemble = load_ensemble(members)
+        agents = load_ensemble(members).members
     else:
-        from wag_gym.evaluation.sb3 import AgentEnsemble
-
         shipped = ("WholeArmGraspDexterousDiscrete-v0", "WholeArmGraspDexterousMismatchDiscrete-v0")
-        ensemble = AgentEnsemble([load_agent(PRETRAINED_DIR / name, name=name) for name in shipped])
-    stacked = ensemble._stacked
-    if stacked is None:
+        agents = [load_agent(PRETRAINED_DIR / name, name=name) for name in shipped]
+    ensembles = {way: AgentEnsemble(agents, stacked=way) for way in (True, False)}
+    if ensembles[True].stacked is None:
         raise SystemExit("the ensemble's actors are not plain MLPs: it has no stacked pass")
     tasks = list(dexterous_split("held_out"))[:n_tasks]
     env = gym.make("WholeArmGraspDexterous-v0", physics="model").unwrapped
-
-    def one_way(use_stacked: bool) -> None:
-        ensemble._stacked = stacked if use_stacked else None
 
     per_call = {True: [], False: []}
     largest = 0.0
     for task in tasks:
         obs, _ = env.reset(options={"task_seed": task})
-        masks = ensemble.encoding_masks(env)
-        for way in (True, False):
-            one_way(way)
-            ensemble.action_probs(obs, masks)  # warm
+        masks = ensembles[True].encoding_masks(env)
+        probs = {}
+        for way, ensemble in ensembles.items():
+            probs[way] = ensemble.action_probs(obs, masks)  # (warm)
             t0 = time.perf_counter()
             for _ in range(calls):
                 ensemble.action_probs(obs, masks)
             per_call[way].append((time.perf_counter() - t0) / calls)
-        one_way(True)
-        a = ensemble.action_probs(obs, masks)
-        one_way(False)
-        largest = max(largest, float(np.abs(a - ensemble.action_probs(obs, masks)).max()))
+        largest = max(largest, float(np.abs(probs[True] - probs[False]).max()))
 
     options = {"max_evaluations": lookahead, "top_k": top_k, "first_found": False,
                "order": "discrepancy"}  # fmt: skip
@@ -89,8 +81,7 @@ def run(
     for task in tasks:
         plans = {}
         for _ in range(repeats):
-            for way in (True, False):
-                one_way(way)
+            for way, ensemble in ensembles.items():
                 env.reset(options={"task_seed": task})
                 guided = GuidedPolicy(ensemble, **options)
                 t0 = time.perf_counter()
@@ -101,7 +92,6 @@ def run(
                               result.cost)  # fmt: skip
         if plans[True] != plans[False]:
             differ.append(task)
-    one_way(True)
     return {
         "tasks": tasks,
         "call": {way: float(np.mean(t)) for way, t in per_call.items()},

@@ -417,19 +417,27 @@ class AgentEnsemble:
         members: Two or more :class:`SB3Policy` of the same encoding (time bins and null
             levels).
         name: Name in tables.
+        stacked: Use the stacked pass where the members allow it (False: always their own torch
+            passes, as ``experiments.speed.ranking`` times them).
+
+    Attributes:
+        stacked: The members' :class:`StackedActors`, or None where they run their own passes.
 
     Raises:
         ValueError: for fewer than two members, a member that is not a deterministic maskable
-            agent of the discrete encoding, or members of different encodings.
+            agent of the discrete encoding, members of different encodings, or a ``stacked``
+            that is not True or False.
     """
 
     #: An ensemble ranks its actions (it is built of rankable members only).
     rankable = True
 
-    def __init__(self, members, name: str = "ensemble") -> None:
+    def __init__(self, members, name: str = "ensemble", stacked: bool = True) -> None:
         members = list(members)
         if len(members) < 2:
             raise ValueError(f"an ensemble needs at least two agents, got {len(members)}")
+        if not isinstance(stacked, (bool, np.bool_)):
+            raise ValueError(f"stacked must be True or False, got {stacked!r}")
         for m in members:
             if not getattr(m, "rankable", False):
                 raise ValueError(
@@ -446,7 +454,7 @@ class AgentEnsemble:
                 )
         self.members = members
         self.name = name
-        self._stacked = StackedActors.of(members)
+        self.stacked = StackedActors.of(members) if stacked else None
         self.n_evaluations: int | None = None
         self.planned_cost: float | None = None
 
@@ -468,8 +476,8 @@ class AgentEnsemble:
 
     def action_probs(self, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
         """The members' mean masked probabilities of the encoding's actions at ``obs``."""
-        if self._stacked is not None:
-            return self._stacked.probs(obs, masks).mean(axis=0)
+        if self.stacked is not None:
+            return self.stacked.probs(obs, masks).mean(axis=0)
         return np.mean([m.action_probs(obs, masks) for m in self.members], axis=0)
 
     def rank(self, probs: np.ndarray, masks: np.ndarray) -> list:
@@ -528,8 +536,6 @@ class StackedActors:
                     layers[-1][2] = type(module).__name__
                 else:
                     return None
-            if layers[-1][2] is not None:
-                return None
             per_member.append(layers)
         shapes = {tuple((w.shape, act) for w, _, act in layers) for layers in per_member}
         if len(shapes) != 1:
