@@ -831,7 +831,7 @@ def test_the_fresh_draws_and_pooled_studies_are_the_fallback_study_on_other_seed
     drawn = [study["sections"]["mismatch"]["env_seeds"] for study in (chosen, fresh, fresh2)]
     assert drawn == [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
     runs = (chosen, fresh, fresh2)
-    both = [u for study in runs for u in episode_units(study["sections"]["mismatch"])]
+    separate = [u for study in runs for u in episode_units(study["sections"]["mismatch"])]
     units = episode_units(pooled["sections"]["mismatch"])
-    assert {(u.key, u.fingerprint) for u in units} == {(u.key, u.fingerprint) for u in both}
-    assert len(units) == len(both)
+    assert {(u.key, u.fingerprint) for u in units} == {(u.key, u.fingerprint) for u in separate}
+    assert len(units) == len(separate)

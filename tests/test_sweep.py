@@ -150,6 +150,22 @@ def ray_with_this_module(ray_instance):
     return ray_instance
 
 
+def test_a_benchmark_dispatches_its_entries_in_turn_and_keeps_their_records(quick_sweep, tmp_path):
+    """The quick sweep's entry twice under two names: the store (written in dispatch order, in
+    process) alternates between them, and each name's records are the one-entry sweep's."""
+    cfg, (alone, _) = quick_sweep
+    (entry,) = cfg["policies"]
+    twice = {**cfg, "policies": [entry, {**entry, "name": "again"}]}
+    store = UnitStore(tmp_path / "units.jsonl")
+    records, report = evaluate_entries(twice, store=store, progress=False)
+    assert report.failed == 0
+    order = [json.loads(s)["key"].split("|")[0] for s in store.path.read_text().splitlines()]
+    assert order == [entry["name"], "again"] * 3
+    assert compare_records({"x": records[entry["name"]]}, {"x": alone[entry["name"]]}) == []
+    renamed = [dataclasses.replace(r, policy=entry["name"]) for r in records["again"]]
+    assert compare_records({"x": renamed}, {"x": alone[entry["name"]]}) == []
+
+
 def test_ray_sweep_gives_the_serial_records_bit_for_bit(ray_instance, quick_sweep, tmp_path):
     cfg, (serial, _) = quick_sweep
     store = UnitStore(tmp_path / "units.jsonl")
