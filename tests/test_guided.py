@@ -256,26 +256,37 @@ def test_an_ensemble_ranks_by_its_members_mean_probability(shipped, mismatch_age
     )
 
 
-def _untrained(activation: str, seed: int, arch=(64, 64)) -> SB3Policy:
+def _untrained(activation: str, seed: int, arch=(64, 64), normalized: bool = False) -> SB3Policy:
+    """An untrained MaskablePPO of the dexterous discrete encoding; ``normalized``: behind
+    VecNormalize statistics drawn from ``seed`` (frozen, as a loaded run's)."""
     import torch
     from sb3_contrib import MaskablePPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     env = gym.make("WholeArmGraspDexterousDiscrete-v0", physics="model")
     kwargs = {"activation_fn": getattr(torch.nn, activation), "net_arch": list(arch)}
     model = MaskablePPO(
         "MlpPolicy", env, n_steps=16, batch_size=16, seed=seed, policy_kwargs=kwargs
     )
-    return SB3Policy(model, name=f"{activation} {seed}", null_levels=(-1.0, 0.0, 1.0))
+    normalizer = None
+    if normalized:
+        normalizer = VecNormalize(DummyVecEnv([lambda: env]), training=False, norm_reward=False)
+        rng = np.random.default_rng(seed)
+        normalizer.obs_rms.mean = rng.normal(0.0, 0.5, env.observation_space.shape)
+        normalizer.obs_rms.var = rng.uniform(0.05, 2.0, env.observation_space.shape)
+    name = f"{activation} {seed}"
+    return SB3Policy(model, name=name, obs_normalizer=normalizer, null_levels=(-1.0, 0.0, 1.0))
 
 
 def test_an_ensembles_stacked_pass_is_its_members_torch_passes(shipped, mismatch_agent):
     """The ensemble's one numpy pass (StackedActors) gives each member's torch probabilities
     to float32 rounding, and the same ranking, at every decision state of a guided search
-    (normalised tanh members: tasks 4 and 48; untrained ReLU ones, near ties: task 4). Actors
-    of other activations or shapes are not stacked: each member runs its own pass."""
+    (the shipped tanh agents: tasks 4 and 48; untrained ReLU ones, near ties, one of them
+    behind VecNormalize statistics: task 4). Actors of other activations or shapes are not
+    stacked: each member runs its own pass."""
     from wag_gym.evaluation.sb3 import StackedActors
 
-    relu = [_untrained("ReLU", 0), _untrained("ReLU", 1)]
+    relu = [_untrained("ReLU", 0), _untrained("ReLU", 1, normalized=True)]
     env = gym.make(ENV, physics="model").unwrapped
     for members, tasks in (([shipped, mismatch_agent], (4, 48)), (relu, (4,))):
         pair = AgentEnsemble(members)
