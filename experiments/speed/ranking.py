@@ -47,13 +47,16 @@ def run(
     from agents import PRETRAINED_DIR
     from baselines.policies import GuidedPolicy
     from wag_gym.envs.task_family import dexterous_split
-    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent, load_ensemble
+    from wag_gym.evaluation.sb3 import AgentEnsemble, load_agent
 
-    if members:
-        agents = load_ensemble(members).members
-    else:
-        shipped = ("WholeArmGraspDexterousDiscrete-v0", "WholeArmGraspDexterousMismatchDiscrete-v0")
-        agents = [load_agent(PRETRAINED_DIR / name, name=name) for name in shipped]
+    runs = members or [
+        PRETRAINED_DIR / name
+        for name in (
+            "WholeArmGraspDexterousDiscrete-v0",
+            "WholeArmGraspDexterousMismatchDiscrete-v0",
+        )
+    ]
+    agents = [load_agent(run, name=str(run)) for run in runs]
     ensembles = {way: AgentEnsemble(agents, stacked=way) for way in (True, False)}
     if ensembles[True].stacked is None:
         raise SystemExit("the ensemble's actors are not plain MLPs: it has no stacked pass")
